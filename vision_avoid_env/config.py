@@ -1,0 +1,405 @@
+"""Typed, validated configuration of the environment: the one place defaults live.
+
+Every parameter is a dataclass field whose metadata gives its unit, its allowed range (or choices) and a
+one-line doc. :func:`make_config` is the single entry point for ``gym.make`` keyword overrides, YAML
+presets (:func:`load_config`) and the CLI, so a bad value gets the same one-line :class:`ConfigError`
+everywhere, naming the key and the allowed range. Defaults reproduce the paper's Sec. IV settings where
+the paper gives them (``R_s = 5``, ``d = 1``, ``L_min = 0.5``, ``L_max = 2``, 1% uniform noise, target loss
+for 10% of every 2 s) and the project's choices elsewhere (20 Hz camera and control).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A configuration value is unknown, of the wrong type, out of range or inconsistent."""
+
+
+def _param(default, unit: str, doc: str, low=None, high=None, choices=None, low_open=False):
+    """A dataclass field carrying its unit, range and doc for validation and documentation."""
+    meta = {"unit": unit, "doc": doc, "low": low, "high": high, "choices": choices}
+    meta["low_open"] = low_open
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """The unicycle (Eq. 3) and its input limits; actions in [-1, 1] map affinely onto them."""
+
+    v_min: float = _param(0.0, "m/s", "lowest commanded speed (action -1)", 0.0, 10.0)
+    v_max: float = _param(
+        2.0, "m/s", "highest commanded speed (action +1)", 0.0, 10.0, low_open=True
+    )
+    r_max: float = _param(
+        1.5, "rad/s", "yaw-rate limit; yaw rate in [-r_max, r_max]", 0.0, 10.0, low_open=True
+    )
+    radius: float = _param(0.25, "m", "robot disc radius used for collisions", 0.0, 5.0)
+    nominal_speed: float = _param(
+        1.0,
+        "m/s",
+        "desired speed along the path (paper: 1 m/s); sets the time limit",
+        0.0,
+        10.0,
+        low_open=True,
+    )
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Measurement noise on alpha and beta (Sec. IV: 1% uniform, read as multiplicative)."""
+
+    model: str = _param("uniform", "-", "noise model", choices=("none", "uniform", "gaussian"))
+    level: float = _param(
+        0.01, "1 (relative)", "half-width (uniform) or std (gaussian) of m (1 + e)", 0.0, 1.0
+    )
+
+
+@dataclass(frozen=True)
+class DropoutConfig:
+    """Out-of-frame events, Eq. (33): the image processing loses a tracked target (s = 0)."""
+
+    kind: str = _param(
+        "periodic", "-", "drop-out model", choices=("none", "periodic", "bernoulli", "markov")
+    )
+    period: float = _param(
+        2.0, "s", "periodic: period of the loss pattern", 0.0, 1e3, low_open=True
+    )
+    fraction: float = _param(0.1, "1", "periodic: lost fraction of every period", 0.0, 1.0)
+    probability: float = _param(0.1, "1", "bernoulli: loss probability per frame", 0.0, 1.0)
+    loss_fraction: float = _param(0.3, "1", "markov: long-run lost fraction", 0.0, 1.0)
+    mean_burst: float = _param(
+        0.5, "s", "markov: mean duration of a loss burst", 0.0, 1e3, low_open=True
+    )
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """Monocular pinhole camera: bearing and subtended angle per Eq. (14), never range or size."""
+
+    geometry: str = _param(
+        "paper",
+        "-",
+        "alpha = 2 atan(L/z) ('paper') or 2 asin(L/z) ('circle')",
+        choices=("paper", "circle"),
+    )
+    sensor_range: float = _param(
+        5.0, "m", "R_s: obstacles farther than this are not seen", 0.0, 1e3, low_open=True
+    )
+    fov_deg: float = _param(
+        360.0,
+        "deg",
+        "horizontal field of view (360: omnidirectional, as the paper's simulation)",
+        0.0,
+        360.0,
+        low_open=True,
+    )
+    occlusion: bool = _param(True, "-", "nearer obstacles hide farther ones behind them")
+    n_slots: int = _param(8, "-", "number of track slots in the observation", 1, 64)
+    track_timeout: float = _param(
+        1.0, "s", "a slot is released after its obstacle is unseen this long", 0.0, 1e3
+    )
+    max_time_since_seen: float = _param(
+        10.0, "s", "cap of the time-since-seen observation", 0.0, 1e4, low_open=True
+    )
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    dropout: DropoutConfig = field(default_factory=DropoutConfig)
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """The avoidance task's specification and the agents' prior knowledge (Sec. II)."""
+
+    safety_distance: float = _param(
+        1.0, "m", "d: danger radius R_d = L + d around each obstacle", 0.0, 100.0
+    )
+    l_min: float = _param(
+        0.5,
+        "m",
+        "L_min: prior lower bound on obstacle radii (agents' knowledge)",
+        0.0,
+        100.0,
+        low_open=True,
+    )
+    l_max: float = _param(
+        2.0,
+        "m",
+        "L_max: prior upper bound on obstacle radii (agents' knowledge)",
+        0.0,
+        100.0,
+        low_open=True,
+    )
+    goal_tolerance: float = _param(
+        0.5, "m", "goal reached within this distance of the path's end", 0.0, 100.0, low_open=True
+    )
+    corridor: float = _param(
+        10.0,
+        "m",
+        "episode truncates when the cross-track error exceeds this",
+        0.0,
+        1e3,
+        low_open=True,
+    )
+    time_limit_factor: float = _param(
+        3.0, "1", "time limit = factor x path length / nominal speed", 0.0, 100.0, low_open=True
+    )
+
+
+@dataclass(frozen=True)
+class ScenarioConfig:
+    """Obstacle layout: the paper's Sec. IV example or the procedural generator's settings."""
+
+    kind: str = _param("procedural", "-", "scenario family", choices=("procedural", "paper"))
+    n_obstacles_min: int = _param(1, "-", "procedural: fewest obstacles", 0, 32)
+    n_obstacles_max: int = _param(4, "-", "procedural: most obstacles", 0, 32)
+    radius_min: float = _param(
+        0.5, "m", "procedural: smallest true obstacle radius", 0.0, 100.0, low_open=True
+    )
+    radius_max: float = _param(
+        2.0, "m", "procedural: largest true obstacle radius", 0.0, 100.0, low_open=True
+    )
+    oversize_probability: float = _param(
+        0.0,
+        "1",
+        "procedural: chance an obstacle's radius is drawn above l_max (up to oversize_factor l_max)",
+        0.0,
+        1.0,
+    )
+    oversize_factor: float = _param(
+        1.5, "1", "procedural: largest oversize radius as a multiple of l_max", 1.0, 10.0
+    )
+    segment_length_min: float = _param(
+        8.0, "m", "procedural: shortest chord between path waypoints", 0.0, 1e3, low_open=True
+    )
+    segment_length_max: float = _param(
+        14.0, "m", "procedural: longest chord between path waypoints", 0.0, 1e3, low_open=True
+    )
+    max_turn_deg: float = _param(
+        40.0, "deg", "procedural: largest heading change between waypoints", 0.0, 90.0
+    )
+    lead_in: float = _param(
+        8.0, "m", "procedural: obstacle-free path length after the start", 0.0, 1e3
+    )
+    lead_out: float = _param(
+        6.0, "m", "procedural: obstacle-free path length before the goal", 0.0, 1e3
+    )
+    gap: float = _param(
+        2.0,
+        "m",
+        "procedural: least distance between danger zones of distinct obstacles",
+        0.0,
+        100.0,
+    )
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """What the path part of the observation shows."""
+
+    preview_points: int = _param(8, "-", "number of path points previewed ahead", 1, 128)
+    preview_spacing: float = _param(
+        1.0, "m", "arclength between previewed points", 0.0, 100.0, low_open=True
+    )
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the reward terms (each reported separately in ``info['rewards']``)."""
+
+    progress: float = _param(
+        1.0, "1/m", "reward per metre of progress along the prescribed path", -1e3, 1e3
+    )
+    cross_track: float = _param(
+        0.1, "1/(m s)", "penalty per metre of cross-track error per second", 0.0, 1e3
+    )
+    danger: float = _param(
+        1.0, "1/s", "penalty per second inside a true danger zone L + d", 0.0, 1e3
+    )
+    collision: float = _param(50.0, "1", "penalty on collision", 0.0, 1e6)
+    success: float = _param(50.0, "1", "bonus on reaching the goal", 0.0, 1e6)
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Full configuration of :class:`vision_avoid_env.env.VisionAvoidEnv`."""
+
+    dt: float = _param(
+        0.05,
+        "s",
+        "time step: one camera frame and one control update (20 Hz)",
+        0.0,
+        1.0,
+        low_open=True,
+    )
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain-dict form (what YAML presets and ``gym.make`` overrides look like)."""
+        return dataclasses.asdict(self)
+
+    def replace(self, **overrides) -> EnvConfig:
+        """A copy with nested overrides applied and validated (same rules as :func:`make_config`)."""
+        return make_config(_merge(self.to_dict(), overrides))
+
+
+def _merge(base: dict, overrides: Mapping, prefix: str = "") -> dict:
+    """Recursively merge ``overrides`` into a copy of ``base``; unknown keys raise ConfigError."""
+    out = dict(base)
+    for key, value in overrides.items():
+        name = f"{prefix}{key}"
+        if key not in base:
+            raise ConfigError(f"unknown config key '{name}' (known: {', '.join(sorted(base))})")
+        if isinstance(base[key], dict):
+            if not isinstance(value, Mapping):
+                raise ConfigError(
+                    f"config key '{name}' is a section: give a mapping, not {value!r}"
+                )
+            out[key] = _merge(base[key], value, name + ".")
+        else:
+            out[key] = value
+    return out
+
+
+def _check_value(name: str, f: dataclasses.Field, value):
+    """Type- and range-check one leaf value; return it converted to the field's type."""
+    kind = (
+        f.type
+        if isinstance(f.type, type)
+        else {"float": float, "int": int, "bool": bool, "str": str}[f.type]
+    )
+    meta = f.metadata
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"config key '{name}' must be true or false, got {value!r}")
+        return value
+    if kind is str:
+        if value not in meta["choices"]:
+            raise ConfigError(
+                f"config key '{name}' must be one of {list(meta['choices'])}, got {value!r}"
+            )
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"config key '{name}' must be a number ({meta['unit']}), got {value!r}")
+    if kind is int:
+        if isinstance(value, float) and not value.is_integer():
+            raise ConfigError(f"config key '{name}' must be an integer, got {value!r}")
+        value = int(value)
+    else:
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"config key '{name}' must be finite, got {value!r}")
+    low, high = meta["low"], meta["high"]
+    too_low = low is not None and (value <= low if meta["low_open"] else value < low)
+    if too_low or (high is not None and value > high):
+        bracket = "(" if meta["low_open"] else "["
+        raise ConfigError(
+            f"config key '{name}' = {value} is out of range {bracket}{low}, {high}] {meta['unit']}"
+        )
+    return value
+
+
+def _build(cls, data: Mapping, prefix: str = ""):
+    """Build dataclass ``cls`` from a complete nested dict, validating every leaf."""
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        name = f"{prefix}{f.name}"
+        value = data[f.name]
+        if dataclasses.is_dataclass(
+            f.default_factory if f.default_factory is not dataclasses.MISSING else None
+        ):
+            kwargs[f.name] = _build(f.default_factory, value, name + ".")
+        else:
+            kwargs[f.name] = _check_value(name, f, value)
+    return cls(**kwargs)
+
+
+def _check_consistency(cfg: EnvConfig) -> None:
+    """Cross-field rules: the relations a single range cannot express."""
+    rules = [
+        (cfg.robot.v_min < cfg.robot.v_max, "robot.v_min must be below robot.v_max"),
+        (cfg.task.l_min <= cfg.task.l_max, "task.l_min must not exceed task.l_max"),
+        (
+            cfg.scenario.radius_min <= cfg.scenario.radius_max,
+            "scenario.radius_min must not exceed scenario.radius_max",
+        ),
+        (
+            cfg.scenario.n_obstacles_min <= cfg.scenario.n_obstacles_max,
+            "scenario.n_obstacles_min must not exceed scenario.n_obstacles_max",
+        ),
+        (
+            cfg.scenario.segment_length_min <= cfg.scenario.segment_length_max,
+            "scenario.segment_length_min must not exceed scenario.segment_length_max",
+        ),
+        (
+            cfg.camera.sensor_range > cfg.task.safety_distance,
+            "camera.sensor_range must exceed task.safety_distance (else a danger zone is entered unseen)",
+        ),
+        (
+            cfg.camera.dropout.kind != "periodic" or cfg.camera.dropout.period >= cfg.dt,
+            "camera.dropout.period must be at least one time step dt",
+        ),
+    ]
+    for ok, message in rules:
+        if not ok:
+            raise ConfigError(message)
+
+
+def make_config(overrides: Mapping | EnvConfig | None = None, **kwargs) -> EnvConfig:
+    """Validated :class:`EnvConfig` from defaults plus nested overrides (dicts or keyword arguments).
+
+    >>> make_config(camera={"sensor_range": 6.0}).camera.sensor_range
+    6.0
+    """
+    if isinstance(overrides, EnvConfig):
+        overrides = overrides.to_dict()
+    merged = _merge(EnvConfig().to_dict(), dict(overrides or {}))
+    merged = _merge(merged, kwargs)
+    cfg = _build(EnvConfig, merged)
+    _check_consistency(cfg)
+    return cfg
+
+
+def load_config(path: str | FilePath, **overrides) -> EnvConfig:
+    """Load a YAML preset (e.g. ``configs/env/paper.yaml``) through the same validation."""
+    import yaml
+
+    path = FilePath(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file '{path}': {exc.strerror or exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"malformed YAML in '{path}'{where}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(
+            f"config file '{path}' must hold a mapping of keys, not {type(data).__name__}"
+        )
+    return make_config(_merge(make_config(data).to_dict(), overrides))
+
+
+def describe(cls=EnvConfig, prefix: str = "") -> list[tuple[str, Any, str, str]]:
+    """Rows ``(key, default, unit, doc)`` for every parameter: the configuration reference table."""
+    rows = []
+    for f in dataclasses.fields(cls):
+        if f.default_factory is not dataclasses.MISSING:
+            rows += describe(f.default_factory, f"{prefix}{f.name}.")
+        else:
+            rows.append((f"{prefix}{f.name}", f.default, f.metadata["unit"], f.metadata["doc"]))
+    return rows

@@ -1,0 +1,174 @@
+"""Scenarios: a prescribed path plus circular obstacles (centres, true radii).
+
+Two families:
+
+* :func:`paper_scenario`: the paper's Sec. IV example (ALGORITHMS.md section 7). The paper does not
+  give the path's end points; this project uses two G2 quintic segments through
+  ``(0, 0, 0) -> (15, 1.5, atan2(3, 32)) -> (32, 3, 0)`` (x m, y m, heading rad, curvature 0), which passes
+  through both danger zones. Obstacle 2 has ``L2 = 2.5 > L_max = 2``: the paper's own example violates
+  its assumption ``L_i <= L_max``; the scenario reports it in :attr:`Scenario.oversize`.
+* :func:`procedural_scenario`: a random path of quintic segments with obstacles placed on it so the
+  undeformed path crosses every danger zone ``L_i + d``, danger zones of distinct obstacles apart by
+  at least ``gap`` (so a way around each exists), start and goal clear; deterministic for a given
+  generator state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .config import ScenarioConfig, TaskConfig
+from .paths import Path, Waypoint
+
+#: Attempts of the procedural generator before it gives up on a configuration.
+_MAX_ATTEMPTS = 200
+#: Procedural paths stay gentler than this curvature (1/m), so the prescribed path itself is easy.
+_MAX_CURVATURE = 0.4
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A prescribed path and static circular obstacles.
+
+    Attributes
+    ----------
+    path : the prescribed path (what agents receive).
+    centres : obstacle centres (n, 2), m. Privileged: agents never see them.
+    radii : true obstacle radii L_i (n,), m. Privileged.
+    name : a label for logs and plots.
+    oversize : indices of obstacles with ``L_i > L_max`` (the agents' prior is violated).
+    """
+
+    path: Path
+    centres: np.ndarray
+    radii: np.ndarray
+    name: str = "custom"
+    oversize: tuple[int, ...] = field(default=())
+
+    def validate(self, robot_radius: float, goal_tolerance: float) -> None:
+        """Reject layouts the env cannot simulate meaningfully, with a one-line ValueError."""
+        c, r = np.asarray(self.centres, dtype=float), np.asarray(self.radii, dtype=float)
+        if c.ndim != 2 or c.shape[1] != 2 or r.shape != (c.shape[0],):
+            raise ValueError(
+                "scenario obstacles need centres of shape (n, 2) and radii of shape (n,)"
+            )
+        if not (np.all(np.isfinite(c)) and np.all(np.isfinite(r))):
+            raise ValueError("scenario obstacle centres and radii must be finite")
+        if np.any(r <= 0.0):
+            raise ValueError("scenario obstacle radii must be positive")
+        gaps = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1)) - (
+            r[:, None] + r[None, :]
+        )
+        np.fill_diagonal(gaps, np.inf)
+        if np.any(gaps < 0.0):
+            i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
+            raise ValueError(f"scenario obstacles {i} and {j} overlap: give disjoint obstacles")
+        start, goal = self.path.start, self.path.end
+        if np.any(np.hypot(c[:, 0] - start.x, c[:, 1] - start.y) <= r + robot_radius):
+            raise ValueError(
+                "the robot would start on an obstacle: move the path start or the obstacle"
+            )
+        if np.any(
+            np.hypot(c[:, 0] - goal.x, c[:, 1] - goal.y) <= r + robot_radius + goal_tolerance
+        ):
+            raise ValueError("the path's goal lies on an obstacle: the goal must be reachable")
+
+
+def paper_scenario(l_max: float = 2.0) -> Scenario:
+    """The Sec. IV example: obstacles at (8, 1) with L = 1 and (20, 2.5) with L = 2.5."""
+    path = Path.from_waypoints(
+        [
+            Waypoint(0.0, 0.0, 0.0),
+            Waypoint(15.0, 1.5, math.atan2(3.0, 32.0)),
+            Waypoint(32.0, 3.0, 0.0),
+        ]
+    )
+    radii = np.array([1.0, 2.5])
+    oversize = tuple(int(i) for i in np.flatnonzero(radii > l_max))
+    return Scenario(
+        path, np.array([[8.0, 1.0], [20.0, 2.5]]), radii, name="paper-sec4", oversize=oversize
+    )
+
+
+def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -> Path:
+    """Quintic segments through a random walk of waypoints, at least ``length`` metres of chords."""
+    max_turn = math.radians(cfg.max_turn_deg)
+    heading = rng.uniform(-math.pi, math.pi)
+    points = [np.zeros(2)]
+    directions = []
+    travelled = 0.0
+    while travelled < length:
+        chord = rng.uniform(cfg.segment_length_min, cfg.segment_length_max)
+        if directions:
+            heading += rng.uniform(-max_turn, max_turn)
+        directions.append(heading)
+        points.append(points[-1] + chord * np.array([math.cos(heading), math.sin(heading)]))
+        travelled += chord
+    headings = [directions[0]]
+    headings += [0.5 * (a + b) for a, b in zip(directions[:-1], directions[1:], strict=True)]
+    headings.append(directions[-1])
+    return Path.from_waypoints(
+        [Waypoint(p[0], p[1], h) for p, h in zip(points, headings, strict=True)]
+    )
+
+
+def procedural_scenario(
+    rng: np.random.Generator, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
+) -> Scenario:
+    """Draw a random scenario (see the module docstring for the invariants it guarantees)."""
+    d = task.safety_distance
+    for _ in range(_MAX_ATTEMPTS):
+        n = int(rng.integers(cfg.n_obstacles_min, cfg.n_obstacles_max + 1))
+        radii = rng.uniform(cfg.radius_min, cfg.radius_max, size=n)
+        oversize = rng.random(n) < cfg.oversize_probability
+        radii[oversize] = rng.uniform(
+            task.l_max, cfg.oversize_factor * task.l_max, size=int(oversize.sum())
+        )
+        r_d = radii + d
+        slack = rng.uniform(0.0, 2.0, size=n)
+        spacing = np.concatenate(
+            ([cfg.lead_in + r_d[0]] if n else [], r_d[:-1] + cfg.gap + r_d[1:])
+        )
+        s_obs = np.cumsum(spacing + slack) if n else np.zeros(0)
+        length = (s_obs[-1] + r_d[-1] if n else cfg.lead_in) + cfg.lead_out
+        path = _truncate(_random_path(rng, cfg, length), length)
+        if np.max(np.abs(path.kappa)) > _MAX_CURVATURE:
+            continue
+        px, py, psi, _ = path.at(s_obs)
+        offset = rng.uniform(-0.8, 0.8, size=n) * r_d
+        centres = np.stack((px - offset * np.sin(psi), py + offset * np.cos(psi)), axis=1)
+        if _layout_ok(path, centres, radii, d, cfg.gap, robot_radius, task.goal_tolerance):
+            return Scenario(
+                path, centres, radii, name="procedural", oversize=tuple(np.flatnonzero(oversize))
+            )
+    raise RuntimeError(
+        "the procedural generator found no valid layout: relax the scenario settings"
+    )
+
+
+def _truncate(path: Path, length: float) -> Path:
+    """The first ``length`` metres of ``path``."""
+    n = int(round(length / path.ds)) + 1
+    return Path(path.x[:n], path.y[:n], path.psi[:n], path.kappa[:n], path.ds)
+
+
+def _layout_ok(path, centres, radii, d, gap, robot_radius, goal_tolerance) -> bool:
+    """Danger zones apart by ``gap``, start and goal outside every danger zone, path crosses each."""
+    r_d = radii + d
+    diff = centres[:, None, :] - centres[None, :, :]
+    dist = np.hypot(diff[..., 0], diff[..., 1])
+    np.fill_diagonal(dist, np.inf)
+    if np.any(dist < r_d[:, None] + r_d[None, :] + gap):
+        return False
+    for end in (path.start, path.end):
+        if np.any(
+            np.hypot(centres[:, 0] - end.x, centres[:, 1] - end.y)
+            <= r_d + robot_radius + goal_tolerance
+        ):
+            return False
+    gx = path.x[None, :] - centres[:, :1]
+    gy = path.y[None, :] - centres[:, 1:]
+    return bool(np.all(np.min(np.hypot(gx, gy), axis=1) < r_d))
