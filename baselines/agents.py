@@ -1,0 +1,57 @@
+"""Built-in agents registered by name: the lower bounds (``naive``, ``random``).
+
+The paper's pipeline and its variants register from :mod:`baselines.reference`; learned agents from
+:mod:`baselines.learned` when those modules exist.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vision_avoid_env.config import EnvConfig
+
+from .policy import BasePolicy, action_from_inputs, register_policy
+from .reference.follower import FollowerGains, PathFollower
+
+
+class NaivePolicy(BasePolicy):
+    """Path following with no avoidance: the follower of the reference agent on the prescribed path.
+
+    A lower bound: it ignores the camera, so it drives through every obstacle on the path.
+    """
+
+    def __init__(self, config: EnvConfig, seed: int = 0, gains: FollowerGains | None = None):
+        self.config = config
+        self.gains = gains or FollowerGains()
+
+    def reset(self, observation, info) -> None:
+        robot = self.config.robot
+        self.follower = PathFollower(
+            info["path"],
+            self.gains,
+            robot.v_max,
+            robot.r_max,
+            robot.v_min,
+            speed=robot.nominal_speed,
+        )
+        x, y, psi, _, _ = (float(v) for v in observation["ego"])
+        self.follower.reset(x, y, psi)
+
+    def act(self, observation) -> np.ndarray:
+        x, y, psi, v, _ = (float(u) for u in observation["ego"])
+        v_cmd, r_cmd = self.follower.command(x, y, psi, v, self.config.dt)
+        return action_from_inputs(v_cmd, r_cmd, self.config)
+
+
+class RandomPolicy(BasePolicy):
+    """Uniform random actions from its own generator (seeded): the floor of every table."""
+
+    def __init__(self, config: EnvConfig, seed: int = 0):
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, observation) -> np.ndarray:
+        return self.rng.uniform(-1.0, 1.0, size=2).astype(np.float32)
+
+
+register_policy("naive", NaivePolicy, "path following only, no avoidance (lower bound)")
+register_policy("random", RandomPolicy, "uniform random actions (floor)")
