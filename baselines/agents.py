@@ -55,3 +55,25 @@ class RandomPolicy(BasePolicy):
 
 register_policy("naive", NaivePolicy, "path following only, no avoidance (lower bound)")
 register_policy("random", RandomPolicy, "uniform random actions (floor)")
+
+
+def _reference(danger_radius: str):
+    def factory(config: EnvConfig, seed: int = 0, **kwargs):
+        from .reference.policy import ReferencePolicy
+
+        return ReferencePolicy(config, seed=seed, danger_radius=danger_radius, **kwargs)
+
+    return factory
+
+
+register_policy(
+    "reference",
+    _reference("guaranteed_min"),
+    "the paper's pipeline (danger radius: guaranteed_min)",
+)
+for _policy in ("paper", "guaranteed_min", "worst_case", "estimate"):
+    register_policy(
+        f"reference-{_policy}",
+        _reference(_policy),
+        f"the paper's pipeline, danger radius '{_policy}'",
+    )

@@ -1,0 +1,200 @@
+"""The reference agent's planner: collision criterion -> path deformation -> path following, with reverts.
+
+It consumes *beliefs* about obstacles (an estimated centre and danger radius per tracked obstacle,
+from any estimator: the fast estimator, an EKF, or privileged truth for the oracle) and the robot's
+odometry pose, and returns the speed and yaw rate to command. Per frame:
+
+1. Criterion. The planned path ahead (``lookahead`` metres from the follower's virtual target) is
+   checked against every believed danger disc (:func:`~baselines.reference.criterion.path_criterion`);
+   with ``criterion="literal"`` the trigger is Eqs. (4)-(5) on the heading ray instead (the literal
+   reading, obstacles ahead only).
+2. Deformation. On a violation the window of the current path covering the entered discs is deformed
+   (Eqs. 6-12) against all believed obstacles near the robot; the new path rejoins the current one at
+   the window's end, so the path stays continuous (Remark 2). A failed deformation is logged and its
+   best iterate is used only if it clears the discs better than the current path; retries wait
+   ``retry_interval``. Re-planning happens whenever updated estimates make the current plan violate
+   the criterion again ("estimates changed materially").
+3. Revert. Once every obstacle the current deformation was made for is out of the sensor range (by
+   its estimated centre) and the original path ahead is clear of all believed discs, the robot goes
+   back to the original path (Sec. IV: "reverts back to the original path when the vehicle is outside
+   the sensor range"). Every switch is logged with its time (Fig. 3b's discontinuities).
+4. Following: the globally convergent virtual-target follower on the current path.
+
+Beliefs of obstacles no longer measured are kept (static obstacles) until they are out of sensor range
+and behind the robot, so a narrow field of view does not make the robot forget what it passes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vision_avoid_env.paths import Path
+
+from .criterion import literal_criterion, path_criterion
+from .deformation import choose_window, deform_path
+from .follower import FollowerGains, PathFollower
+
+#: Largest danger radius handed to the deformation (m): Eq. (31) can be infinite (|f| = 0).
+PLANNING_RADIUS_CAP = 1.0e3
+#: When the robot is inside a believed disc, the disc planned on ends this far (m) from the robot.
+INSIDE_MARGIN = 0.3
+
+
+@dataclass
+class Belief:
+    """What the agent believes about one obstacle: estimated centre (m) and danger radius (m)."""
+
+    centre: np.ndarray
+    r_d: float
+    measured: bool
+    t_seen: float
+
+
+@dataclass
+class PlannerSettings:
+    """Tuning of the planner.
+
+    Attributes
+    ----------
+    sensor_range : R_s (m): beyond it an obstacle is "out of range" for the revert.
+    lookahead : length of the planned path checked by the criterion (m).
+    criterion : ``"path"`` (planned path, default) or ``"literal"`` (Eqs. 4-5 on the heading ray).
+    retry_interval : seconds before a failed deformation is retried.
+    hysteresis : a deformation clears ``R_d_hat + hysteresis`` (m), while the criterion fires on
+        ``R_d_hat``: estimate noise of less than that does not trigger a re-plan every frame.
+    speed : desired speed profile v_d (m/s), 1 m/s as in Sec. IV.
+    deformation : keyword arguments for :func:`~baselines.reference.deformation.deform_path`.
+    """
+
+    sensor_range: float
+    lookahead: float = 12.0
+    criterion: str = "path"
+    retry_interval: float = 0.5
+    hysteresis: float = 0.1
+    speed: float = 1.0
+    deformation: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.criterion not in ("path", "literal"):
+            raise ValueError(f"criterion must be 'path' or 'literal', got {self.criterion!r}")
+
+
+class Planner:
+    """Criterion, deformation, revert and following on top of obstacle beliefs (module docstring)."""
+
+    def __init__(
+        self, settings: PlannerSettings, follower_gains: FollowerGains, v_max, r_max, v_min=0.0
+    ):
+        self.settings = settings
+        self.follower_gains = follower_gains
+        self.limits = (v_max, r_max, v_min)
+        self.events: list[dict] = []
+
+    def reset(self, path: Path, x: float, y: float, psi: float) -> None:
+        """Start on the prescribed ``path`` from the robot pose."""
+        v_max, r_max, v_min = self.limits
+        self.original = path
+        self.path = path
+        self.follower = PathFollower(
+            path, self.follower_gains, v_max, r_max, v_min, speed=self.settings.speed
+        )
+        self.follower.reset(x, y, psi)
+        self.deformed_for: set = set()
+        self.events = []
+        self.replan_time = 0.0
+        self._retry_at = -math.inf
+
+    # ------------------------------------------------------------------ per frame
+    def command(self, t: float, x: float, y: float, psi: float, v: float, dt: float, beliefs: dict):
+        """Speed and yaw rate for this frame given ``beliefs`` (key -> :class:`Belief`)."""
+        keys = list(beliefs)
+        if keys:
+            centres = np.array([beliefs[k].centre for k in keys])
+            r_d = np.minimum([beliefs[k].r_d for k in keys], PLANNING_RADIUS_CAP)
+            # Already inside a believed disc (it grew, or moved with a new estimate): plan to leave it,
+            # with the disc shrunk to pass just outside the robot, rather than demand the impossible.
+            dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
+            r_d = np.minimum(r_d, np.maximum(dist - INSIDE_MARGIN, 1e-3))
+            self._plan(t, x, y, psi, keys, centres, r_d)
+        if self.deformed_for and self._may_revert(x, y, beliefs):
+            self._switch(self.original, x, y, psi)
+            self.events.append(
+                {"t": t, "kind": "revert", "obstacles": sorted(self.deformed_for, key=str)}
+            )
+            self.deformed_for = set()
+        return self.follower.command(x, y, psi, v, dt)
+
+    def _violations(self, x, y, psi, centres, r_d) -> np.ndarray:
+        s = self.follower.s
+        ahead = path_criterion(self.path, s, s + self.settings.lookahead, centres, r_d)
+        if self.settings.criterion == "path":
+            return ahead
+        z = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
+        return literal_criterion(x, y, psi, centres, r_d, z, self.settings.sensor_range) & ahead
+
+    def _plan(self, t, x, y, psi, keys, centres, r_d) -> None:
+        violated = self._violations(x, y, psi, centres, r_d)
+        if not violated.any() or t < self._retry_at:
+            return
+        s_robot = self.follower.s
+        window = choose_window(self.path, s_robot, centres[violated], r_d[violated])
+        if window is None:
+            return
+        near = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - r_d < self.settings.lookahead
+        t0 = time.perf_counter()
+        inflated = r_d[near] + self.settings.hysteresis
+        result = deform_path(
+            self.path, *window, centres[near], inflated, **self.settings.deformation
+        )
+        self.replan_time += time.perf_counter() - t0
+        event = {
+            "t": t,
+            "status": result.status,
+            "iterations": result.iterations,
+            "wall_time": result.wall_time,
+            "min_margin": result.min_margin,
+            "obstacles": [keys[i] for i in np.flatnonzero(violated)],
+        }
+        current_margin = _margin(self.path, window, centres[near], inflated)
+        if result.converged or result.min_margin > current_margin + 1e-3:
+            self._switch(result.path, x, y, psi)
+            self.deformed_for |= set(event["obstacles"])
+            event["kind"] = "deform"
+        else:
+            event["kind"] = "deform_failed"
+        if not result.converged:
+            self._retry_at = t + self.settings.retry_interval
+        self.events.append(event)
+
+    def _may_revert(self, x, y, beliefs) -> bool:
+        """Obstacles of the deformation out of range, and the original path ahead clear."""
+        rs = self.settings.sensor_range
+        for key in self.deformed_for:
+            b = beliefs.get(key)
+            if b is not None and math.hypot(b.centre[0] - x, b.centre[1] - y) <= rs:
+                return False
+        if not beliefs:
+            return True
+        centres = np.array([b.centre for b in beliefs.values()])
+        r_d = np.minimum([b.r_d for b in beliefs.values()], PLANNING_RADIUS_CAP)
+        dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
+        r_d = np.minimum(r_d, np.maximum(dist - INSIDE_MARGIN, 1e-3))
+        s0 = self.original.project(x, y).s
+        return not path_criterion(
+            self.original, s0, s0 + self.settings.lookahead, centres, r_d
+        ).any()
+
+    def _switch(self, path: Path, x: float, y: float, psi: float) -> None:
+        self.path = path
+        self.follower.set_path(path, x, y, psi, window=None if path is self.original else 5.0)
+
+
+def _margin(path: Path, window, centres, r_d) -> float:
+    """Smallest ``|p(s) - P_i| - r_d_i`` over the window's table points."""
+    k0, k1 = int(window[0] / path.ds), int(window[1] / path.ds) + 1
+    px, py = path.x[k0:k1, None], path.y[k0:k1, None]
+    return float(np.min(np.hypot(px - centres[:, 0], py - centres[:, 1]) - r_d))

@@ -1,0 +1,275 @@
+"""``ReferencePolicy``: the paper's pipeline as an agent that sees only observations and the path.
+
+Per frame: camera slots -> fast estimator per slot (Eqs. 20-27, 33-35) -> size ``L_hat``, range
+``z_hat`` (Eq. 26), centre estimate (Eq. 27) and danger radius ``R_d_hat`` under a policy of
+:func:`~baselines.reference.bounds.danger_radius` -> beliefs -> :class:`~baselines.reference.planner.Planner`
+(criterion, deformation, revert, path following) -> normalised action.
+
+Timing. The observation at step ``k`` holds the measurement taken at ``t_k``; the command decided now
+is held over ``[t_k, t_k+1]``, the frame over which the estimator's zero-order hold integrates that
+measurement. So the estimator steps *after* the command is known, with ``phi = [0, r_cmd]``
+(Eq. 17's known part over the coming frame) and ``f`` evaluated at the odometry speed.
+
+Slots. A slot is a fresh track when it becomes bound or its ``track_age`` drops (reassigned): its
+estimator is reset. A released slot's last belief is kept (static obstacles) until the obstacle is out
+of sensor range by its estimated centre and no longer ahead; a slot is only planned on once its track
+is ``min_track_age`` old (the estimate needs a few frames to leave its initial guess).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vision_avoid_env.config import EnvConfig
+
+from ..policy import BasePolicy, action_from_inputs
+from .bounds import d_omega, danger_radius, gamma_1, gamma_2, mu_omega
+from .estimator import CAMERA_20HZ_GAINS, PAPER_GAINS, EstimatorGains, FastEstimatorBank, regressor
+from .follower import FollowerGains
+from .planner import Belief, Planner, PlannerSettings
+
+#: Named estimator gain settings (the README's estimator table is the evidence for the default).
+GAINS = {"paper": PAPER_GAINS, "camera-20hz": CAMERA_20HZ_GAINS}
+#: How L_hat is formed from the estimator: Eq. (25) per frame, or fused over the track.
+SIZE_ESTIMATES = ("fused", "instantaneous")
+
+
+def default_gains(config: EnvConfig) -> EstimatorGains:
+    """The default estimator gains: the 20 Hz camera tuning (``scripts/estimator_noise_study.py``:
+    median size error 7.5% under 1% noise and drop-outs, against 45% for the paper's gains at 20 Hz
+    and 13% even at 1000 Hz), with the env's prior bounds."""
+    return _with_priors(CAMERA_20HZ_GAINS, config)
+
+
+def _with_priors(gains: EstimatorGains, config: EnvConfig) -> EstimatorGains:
+    """Gains with the env's prior bounds L_min, L_max and the matching projection radius."""
+    task = config.task
+    omega_max = mu_omega(config.robot.v_max, task.l_min, task.l_max, task.l_min)
+    return EstimatorGains(
+        gamma=gains.gamma,
+        c=gains.c,
+        a_m=gains.a_m,
+        q=gains.q,
+        omega0=gains.omega0,
+        l_min=task.l_min,
+        l_max=task.l_max,
+        omega_max=omega_max,
+        eps=gains.eps,
+        f_min=gains.f_min,
+    )
+
+
+class FastEstimatorBeliefs:
+    """Per-slot fast estimators turned into obstacle beliefs (centre, danger radius)."""
+
+    def __init__(
+        self,
+        config: EnvConfig,
+        gains: EstimatorGains,
+        danger_policy: str,
+        margin: float,
+        size: str,
+        settle: float,
+    ):
+        if size not in SIZE_ESTIMATES:
+            raise ValueError(f"size estimate must be one of {SIZE_ESTIMATES}, got {size!r}")
+        self.config = config
+        self.size = size
+        self.settle = settle
+        self.gains = gains
+        self.policy = danger_policy
+        self.margin = margin
+        task, robot = config.task, config.robot
+        self._mu = mu_omega(robot.v_max, task.l_min, task.l_max, task.l_min)
+        self._d_om = d_omega(
+            robot.v_max, robot.r_max, 2.0 * robot.v_max, task.l_min, task.l_max, task.l_min
+        )
+        self.n = config.camera.n_slots
+
+    def reset(self) -> None:
+        self.bank = FastEstimatorBank(self.gains, self.config.dt, self.n)
+        self.generation = np.zeros(self.n, dtype=int)
+        self.prev_age = np.zeros(self.n)
+        self.prev_bound = np.zeros(self.n, dtype=bool)
+        self.centre = np.zeros((self.n, 2))
+        self.r_d = np.full(self.n, math.inf)
+        self.l_hat = np.full(self.n, math.nan)
+        self.z_hat = np.full(self.n, math.nan)
+        self.has_estimate = np.zeros(self.n, dtype=bool)
+        self.weight = np.zeros(self.n)
+        self.weighted_theta = np.zeros(self.n)
+        self.released: dict = {}
+
+    def observe(
+        self, camera: np.ndarray, x: float, y: float, psi: float, v: float, t: float
+    ) -> None:
+        """Slot bookkeeping and belief update from this frame's measurements (before the command)."""
+        s, alpha, beta, _, age = camera.T
+        measured = s > 0.5
+        bound = measured | (age > 0.0)
+        fresh = bound & (~self.prev_bound | (age < self.prev_age))
+        for i in np.flatnonzero((fresh | (~bound & self.prev_bound)) & self.has_estimate):
+            self.released[(i, int(self.generation[i]))] = Belief(
+                self.centre[i].copy(), self.r_d[i], False, t
+            )
+        if fresh.any():
+            self.bank.reset_slots(fresh, alpha, beta)
+            self.generation[fresh] += 1
+            self.has_estimate[fresh] = False
+            self.weight[fresh] = 0.0
+            self.weighted_theta[fresh] = 0.0
+        self.has_estimate &= bound
+        self.prev_age, self.prev_bound = age.copy(), bound
+
+        upd = measured & bound
+        f1, f2 = regressor(alpha, beta, v)
+        f_norm = np.hypot(f1, f2)
+        l_hat = self._size(upd, f_norm)
+        if upd.any():
+            z_hat = l_hat / np.tan(np.clip(alpha, 1e-9, math.pi - 1e-9) / 2.0)
+            bearing = psi - beta
+            centre = np.stack((x + z_hat * np.cos(bearing), y + z_hat * np.sin(bearing)), axis=1)
+            g2 = gamma_2(gamma_1(self.bank.age, self.gains, self._mu, self._d_om), f_norm)
+            r_d = self._danger_radius(l_hat, g2)
+            self.centre[upd] = centre[upd]
+            self.r_d[upd] = r_d[upd]
+            self.z_hat[upd] = z_hat[upd]
+            self.has_estimate |= upd
+        self.l_hat = np.where(bound, l_hat, math.nan)
+        self._forget(x, y, psi)
+
+    def _danger_radius(self, l_hat: np.ndarray, g2: np.ndarray) -> np.ndarray:
+        """``R_d_hat`` per slot. Eq. (31) (policies ``paper``, ``guaranteed_min``) is Proposition 1's bound
+        on the estimator's own ``L_hat`` (Eq. 25), so it uses that one; ``estimate`` uses ``l_hat``."""
+        task = self.config.task
+        l_eq25 = self.bank.l_hat if self.policy in ("paper", "guaranteed_min") else l_hat
+        return danger_radius(self.policy, l_eq25, task.safety_distance, task.l_max, g2, self.margin)
+
+    def _size(self, measured: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
+        """``L_hat`` per slot: Eq. (25) per frame, or fused over the track (``size="fused"``).
+
+        Fused: ``theta`` is constant, and Eq. (17) reads ``omega = theta f``, so the per-frame Eq. (25)
+        values are combined by weighted least squares, ``theta_bar = sum |f|^2 theta_hat / sum |f|^2``
+        over the measured frames after the first ``settle`` seconds of the track.
+        """
+        theta = self.bank.theta_hat
+        if self.size == "instantaneous":
+            return 1.0 / theta
+        use = measured & (self.bank.age >= self.settle) & (f_norm > self.gains.f_min)
+        w = np.where(use, f_norm * f_norm, 0.0)
+        self.weight += w
+        self.weighted_theta += w * theta
+        fused = self.weighted_theta / np.where(self.weight > 0.0, self.weight, 1.0)
+        return 1.0 / np.where(self.weight > 0.0, fused, theta)
+
+    def _forget(self, x: float, y: float, psi: float) -> None:
+        """Drop released beliefs that are out of sensor range and not ahead of the robot."""
+        rs = self.config.camera.sensor_range
+        for key in list(self.released):
+            c = self.released[key].centre
+            dx, dy = c[0] - x, c[1] - y
+            if (
+                math.hypot(dx, dy) > rs + self.released[key].r_d
+                and dx * math.cos(psi) + dy * math.sin(psi) < 0
+            ):
+                del self.released[key]
+
+    def step(self, camera: np.ndarray, v: float, r_cmd: float) -> None:
+        """Advance the estimators over the coming frame with the commanded yaw rate held."""
+        s, alpha, beta = camera[:, 0] > 0.5, camera[:, 1], camera[:, 2]
+        self.bank.step(s, alpha, beta, v, r_cmd)
+
+    def beliefs(self, ready: np.ndarray) -> dict:
+        """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""
+        out = dict(self.released)
+        for i in np.flatnonzero(self.has_estimate & ready):
+            out[(int(i), int(self.generation[i]))] = Belief(
+                self.centre[i], float(self.r_d[i]), True, 0.0
+            )
+        return out
+
+
+class ReferencePolicy(BasePolicy):
+    """The paper's pipeline: fast estimator -> danger radius -> criterion -> deformation -> follower.
+
+    Parameters
+    ----------
+    config : the env's configuration (action limits, camera, prior bounds L_min/L_max, d).
+    danger_radius : ``"guaranteed_min"`` (default: Eq. 31 capped by ``L_max + d``, keeps Prop. 1's
+        guarantee), ``"paper"`` (Eq. 31), ``"worst_case"`` (``L_max + d``), ``"estimate"``
+        (``L_hat + d + margin``).
+    gains : an :class:`EstimatorGains`, a name of :data:`GAINS`, or None for :func:`default_gains`.
+    criterion : ``"path"`` or ``"literal"`` (see :class:`PlannerSettings`).
+    margin : extra radius of the ``estimate`` policy (m).
+    min_track_age : seconds of tracking before a slot's estimate is planned on.
+    """
+
+    def __init__(
+        self,
+        config: EnvConfig,
+        seed: int = 0,
+        danger_radius: str = "guaranteed_min",
+        gains: EstimatorGains | str | None = None,
+        criterion: str = "path",
+        margin: float = 0.2,
+        min_track_age: float = 0.25,
+        size: str = "fused",
+        follower_gains: FollowerGains | None = None,
+    ):
+        self.config = config
+        if isinstance(gains, str):
+            if gains not in GAINS:
+                raise ValueError(f"unknown estimator gains '{gains}' (known: {', '.join(GAINS)})")
+            gains = _with_priors(GAINS[gains], config)
+        self.gains = gains or default_gains(config)
+        self.estimates = FastEstimatorBeliefs(
+            config, self.gains, danger_radius, margin, size, min_track_age
+        )
+        self.min_track_age = min_track_age
+        robot = config.robot
+        settings = PlannerSettings(
+            sensor_range=config.camera.sensor_range, criterion=criterion, speed=robot.nominal_speed
+        )
+        self.planner = Planner(
+            settings, follower_gains or FollowerGains(), robot.v_max, robot.r_max, robot.v_min
+        )
+
+    def reset(self, observation, info) -> None:
+        x, y, psi, _, _ = (float(u) for u in observation["ego"])
+        self.estimates.reset()
+        self.planner.reset(info["path"], x, y, psi)
+        self.t = 0.0
+
+    def act(self, observation) -> np.ndarray:
+        camera = observation["camera"].reshape(-1, 5).astype(float)
+        x, y, psi, v, _ = (float(u) for u in observation["ego"])
+        est = self.estimates
+        est.observe(camera, x, y, psi, v, self.t)
+        beliefs = est.beliefs(camera[:, 4] >= self.min_track_age - 1e-9)
+        v_cmd, r_cmd = self.planner.command(self.t, x, y, psi, v, self.config.dt, beliefs)
+        est.step(camera, v, r_cmd)
+        self.t += self.config.dt
+        return action_from_inputs(v_cmd, r_cmd, self.config)
+
+    def diagnostics(self) -> dict:
+        est, follower = self.estimates, self.planner.follower
+        return {
+            "estimates": {
+                "l_hat": est.l_hat.copy(),
+                "z_hat": est.z_hat.copy(),
+                "centre_hat": est.centre.copy(),
+                "r_d_hat": est.r_d.copy(),
+                "valid": est.has_estimate.copy(),
+            },
+            "path": self.planner.path,
+            "events": list(self.planner.events),
+            "follower": {
+                "x_e": follower.x_e,
+                "y_e": follower.y_e,
+                "v_e": follower.v_e,
+                "s": follower.s,
+            },
+            "replan_time": self.planner.replan_time,
+        }
