@@ -77,3 +77,25 @@ for _policy in ("paper", "guaranteed_min", "worst_case", "estimate"):
         _reference(_policy),
         f"the paper's pipeline, danger radius '{_policy}'",
     )
+
+
+def _ekf(config: EnvConfig, seed: int = 0, **kwargs):
+    from .ekf import EkfPolicy
+
+    return EkfPolicy(config, seed=seed, **kwargs)
+
+
+def _oracle(config: EnvConfig, seed: int = 0, **kwargs):
+    from .oracle import OraclePolicy
+
+    return OraclePolicy(config, seed=seed, **kwargs)
+
+
+register_policy(
+    "ekf", _ekf, "the reference planner fed by an EKF per slot (danger radius: worst_case)"
+)
+register_policy(
+    "oracle",
+    _oracle,
+    "PRIVILEGED: the reference planner fed by true obstacles in range (upper bound)",
+)

@@ -3,7 +3,8 @@
 Per frame: camera slots -> fast estimator per slot (Eqs. 20-27, 33-35) -> size ``L_hat``, range
 ``z_hat`` (Eq. 26), centre estimate (Eq. 27) and danger radius ``R_d_hat`` under a policy of
 :func:`~baselines.reference.bounds.danger_radius` -> beliefs -> :class:`~baselines.reference.planner.Planner`
-(criterion, deformation, revert, path following) -> normalised action.
+(criterion, deformation, revert, path following) -> normalised action. The planner half is
+:class:`PlannerPolicy`, which takes any belief layer (the EKF and oracle agents reuse it).
 
 Timing. The observation at step ``k`` holds the measurement taken at ``t_k``; the command decided now
 is held over ``[t_k, t_k+1]``, the frame over which the estimator's zero-order hold integrates that
@@ -191,42 +192,34 @@ class FastEstimatorBeliefs:
         return out
 
 
-class ReferencePolicy(BasePolicy):
-    """The paper's pipeline: fast estimator -> danger radius -> criterion -> deformation -> follower.
+class PlannerPolicy(BasePolicy):
+    """The planner of :mod:`.planner` fed by a belief layer: the body the reference, EKF and oracle
+    agents share.
+
+    A belief layer turns camera slots into obstacle beliefs. It has ``reset()``;
+    ``observe(camera, x, y, psi, v, t)`` (this frame, before the command); ``beliefs(ready) -> dict``
+    of key -> :class:`~baselines.reference.planner.Belief` (``ready``: slots tracked for at least
+    ``min_track_age`` s); ``step(camera, v, r_cmd)`` (after the command); and per-slot arrays
+    ``l_hat``, ``z_hat``, ``centre``, ``r_d``, ``has_estimate`` for :meth:`diagnostics`.
 
     Parameters
     ----------
     config : the env's configuration (action limits, camera, prior bounds L_min/L_max, d).
-    danger_radius : ``"guaranteed_min"`` (default: Eq. 31 capped by ``L_max + d``, keeps Prop. 1's
-        guarantee), ``"paper"`` (Eq. 31), ``"worst_case"`` (``L_max + d``), ``"estimate"``
-        (``L_hat + d + margin``).
-    gains : an :class:`EstimatorGains`, a name of :data:`GAINS`, or None for :func:`default_gains`.
+    beliefs : the belief layer.
     criterion : ``"path"`` or ``"literal"`` (see :class:`PlannerSettings`).
-    margin : extra radius of the ``estimate`` policy (m).
     min_track_age : seconds of tracking before a slot's estimate is planned on.
     """
 
     def __init__(
         self,
         config: EnvConfig,
-        seed: int = 0,
-        danger_radius: str = "guaranteed_min",
-        gains: EstimatorGains | str | None = None,
+        beliefs,
         criterion: str = "path",
-        margin: float = 0.2,
         min_track_age: float = 0.25,
-        size: str = "fused",
         follower_gains: FollowerGains | None = None,
     ):
         self.config = config
-        if isinstance(gains, str):
-            if gains not in GAINS:
-                raise ValueError(f"unknown estimator gains '{gains}' (known: {', '.join(GAINS)})")
-            gains = _with_priors(GAINS[gains], config)
-        self.gains = gains or default_gains(config)
-        self.estimates = FastEstimatorBeliefs(
-            config, self.gains, danger_radius, margin, size, min_track_age
-        )
+        self.estimates = beliefs
         self.min_track_age = min_track_age
         robot = config.robot
         settings = PlannerSettings(
@@ -254,6 +247,8 @@ class ReferencePolicy(BasePolicy):
         return action_from_inputs(v_cmd, r_cmd, self.config)
 
     def diagnostics(self) -> dict:
+        """Estimates per slot, the planned path, the switch log, and a per-step ``trace`` of scalars
+        (follower errors of Fig. 3b)."""
         est, follower = self.estimates, self.planner.follower
         return {
             "estimates": {
@@ -265,11 +260,58 @@ class ReferencePolicy(BasePolicy):
             },
             "path": self.planner.path,
             "events": list(self.planner.events),
-            "follower": {
+            "trace": {
                 "x_e": follower.x_e,
                 "y_e": follower.y_e,
                 "v_e": follower.v_e,
                 "s": follower.s,
+                "deformed": float(self.planner.path is not self.planner.original),
             },
             "replan_time": self.planner.replan_time,
         }
+
+
+class ReferencePolicy(PlannerPolicy):
+    """The paper's pipeline: fast estimator -> danger radius -> criterion -> deformation -> follower.
+
+    Parameters
+    ----------
+    config : the env's configuration (action limits, camera, prior bounds L_min/L_max, d).
+    danger_radius : ``"guaranteed_min"`` (default: Eq. 31 capped by ``L_max + d``, keeps Prop. 1's
+        guarantee), ``"paper"`` (Eq. 31), ``"worst_case"`` (``L_max + d``), ``"estimate"``
+        (``L_hat + d + margin``).
+    gains : an :class:`EstimatorGains`, a name of :data:`GAINS`, or None for :func:`default_gains`.
+    criterion : ``"path"`` or ``"literal"`` (see :class:`PlannerSettings`).
+    margin : extra radius of the ``estimate`` policy (m).
+    min_track_age : seconds of tracking before a slot's estimate is planned on.
+    """
+
+    def __init__(
+        self,
+        config: EnvConfig,
+        seed: int = 0,
+        danger_radius: str = "guaranteed_min",
+        gains: EstimatorGains | str | None = None,
+        criterion: str = "path",
+        margin: float = 0.2,
+        min_track_age: float = 0.25,
+        size: str = "fused",
+        follower_gains: FollowerGains | None = None,
+    ):
+        if isinstance(gains, str):
+            if gains not in GAINS:
+                raise ValueError(f"unknown estimator gains '{gains}' (known: {', '.join(GAINS)})")
+            gains = _with_priors(GAINS[gains], config)
+        self.gains = gains or default_gains(config)
+        estimates = FastEstimatorBeliefs(
+            config, self.gains, danger_radius, margin, size, min_track_age
+        )
+        super().__init__(config, estimates, criterion, min_track_age, follower_gains)
+
+    def diagnostics(self) -> dict:
+        """:meth:`PlannerPolicy.diagnostics` with the estimator's own Eq. (25) size per slot in
+        ``trace["l_hat_eq25"]``."""
+        out = super().diagnostics()
+        est = self.estimates
+        out["trace"]["l_hat_eq25"] = np.where(est.has_estimate, est.bank.l_hat, math.nan)
+        return out

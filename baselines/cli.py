@@ -1,0 +1,63 @@
+"""The ``vision-avoid`` command line: one subcommand per module, loaded lazily.
+
+Each command module exposes ``add_arguments(parser)`` and ``run(args) -> int``. Bad input (unknown
+policy, suite or flag, unreadable file, invalid config) ends with a one-line message on stderr and
+exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from vision_avoid_env.config import ConfigError
+
+#: Subcommand -> (module, one-line help).
+COMMANDS = {
+    "reproduce": ("baselines.reproduce", "run the paper's Sec. IV scenario and draw Fig. 3"),
+    "evaluate": ("baselines.evaluate_cmd", "evaluate one policy on one suite, write the results"),
+    "compare": ("baselines.compare_cmd", "compare policies on suites: tables, summary, plots"),
+    "estimators": ("baselines.estimators_cmd", "fast estimator versus EKF shoot-out, with plots"),
+}
+
+
+class UsageError(Exception):
+    """Bad command-line input detected after parsing (exit code 2, one line)."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="vision-avoid",
+        description="Vision-only obstacle avoidance benchmark (vision_avoid_env).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        importlib.import_module(module).add_arguments(p)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    module = importlib.import_module(COMMANDS[args.command][0])
+    try:
+        return int(module.run(args) or 0)
+    except (
+        UsageError,
+        ConfigError,
+        ValueError,
+        FileNotFoundError,
+        PermissionError,
+        IsADirectoryError,
+    ) as exc:
+        print(f"vision-avoid {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"vision-avoid {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

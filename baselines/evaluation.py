@@ -1,0 +1,546 @@
+"""The evaluation harness: run a policy on a suite's episodes, in a process pool, and write the results.
+
+One episode (:func:`run_episode`) builds the env from the suite's config, the agent from the config it
+is told (:meth:`~baselines.suites.Suite.agent_config`) and the episode's scenario seed, and records
+the true poses, the per-step ``info`` fields, the rewards, the wall time of every ``policy.act`` call
+and, for agents whose ``diagnostics()`` report ``estimates``, their per-slot size and range estimates
+next to the truth (``info["privileged"]``: ``slot_obstacle``, ``radii``, ``range``; the evaluator may
+read it, agents may not). :mod:`baselines.metrics` turns the record into one row of ``episodes.csv``
+(:data:`EPISODE_COLUMNS`); :func:`summarize` turns the rows into ``summary.json``.
+
+Determinism. Every episode is independent: a fresh env reset with the episode's seed and a fresh
+policy built with that same seed (so even ``random`` draws the same actions), in whatever process.
+The pool (``workers > 1``, ``spawn`` start method) receives only names, seeds and config overrides and
+rebuilds everything itself; results are put back in episode order. So ``episodes.csv`` is identical for
+any worker count, except the timing column :data:`TIMING_COLUMNS` (wall-clock time). Workers know
+the policies that importing :mod:`baselines` registers; one registered at run time by a script is
+unknown to them (use ``workers=1`` for it).
+
+Files (all written atomically by :mod:`baselines.io`): ``episodes.csv``, then ``summary.json`` last, so
+a folder with a ``summary.json`` holds a finished run; with trajectories, ``trajectories/*.npz`` first.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+from typing import Any
+
+import numpy as np
+
+from vision_avoid_env.config import EnvConfig, make_config
+from vision_avoid_env.env import VisionAvoidEnv
+
+from . import metrics
+from .io import prepare_out_dir, write_csv, write_json, write_npz
+from .policy import Policy, available_policies, make_policy
+from .stats import bootstrap_interval, wilson_interval
+from .suites import Suite, check_seed_range
+
+#: Columns of ``episodes.csv``, in order.
+EPISODE_COLUMNS = (
+    "episode",
+    "seed",
+    "outcome",
+    "success",
+    "collision",
+    "timeout",
+    "return",
+    "cost",
+    "min_clearance",
+    "path_length_ratio",
+    "time_to_goal",
+    "mean_abs_cross_track",
+    "steps",
+    "sim_time",
+    "n_obstacles",
+    "n_oversize",
+    "size_error",
+    "range_error",
+    "deformations",
+    "deformation_failures",
+    "policy_ms_per_step",
+)
+#: Columns that measure wall-clock time: the only ones that differ between identical runs.
+TIMING_COLUMNS = ("policy_ms_per_step",)
+#: Keys of ``summary.json`` besides ``ci`` (which holds the interval of every rate and mean).
+SUMMARY_KEYS = (
+    "policy",
+    "suite",
+    "episodes",
+    "seed",
+    "success_rate",
+    "collision_rate",
+    "timeout_rate",
+    "mean_return",
+    "mean_cost",
+    "mean_min_clearance",
+    "worst_min_clearance",
+    "mean_path_length_ratio",
+    "mean_time_to_goal",
+    "policy_ms_per_step",
+)
+#: Confidence level of every interval in the summaries.
+CONFIDENCE = 0.95
+
+
+# ---------------------------------------------------------------------------------- policies
+def check_policy(name_or_path: str) -> str:
+    """Validate a ``--policy`` value without building it; return it.
+
+    A registered name is accepted. An existing file is meant for the learned agents' model loading,
+    which is not available yet (one-line error until it lands). Anything else is an unknown policy.
+    """
+    names = available_policies()
+    if name_or_path in names:
+        return name_or_path
+    if os.path.exists(name_or_path):
+        raise ValueError(
+            f"'{name_or_path}' is a path, but loading learned models from a path is not available "
+            f"yet; use a registered policy ({', '.join(names)})"
+        )
+    raise ValueError(f"unknown policy '{name_or_path}' (available: {', '.join(names)})")
+
+
+def resolve_policy(name_or_path: str, config: EnvConfig, seed: int = 0, **kwargs) -> Policy:
+    """The policy for a registry name (or, once learned agents land, a model path), built for ``config``.
+
+    ``kwargs`` go to the policy's factory. This is the one hook where model paths will be resolved;
+    see :func:`check_policy`.
+    """
+    return make_policy(check_policy(name_or_path), config, seed=seed, **kwargs)
+
+
+# ---------------------------------------------------------------------------------- one episode
+@dataclass
+class EpisodeResult:
+    """One episode's metrics row, and optionally its trajectory and estimation-error samples.
+
+    ``estimation`` (estimating agents only) holds 1-D arrays over every (frame, slot) at which a slot
+    tracks an obstacle: ``track_age`` (s since the slot was bound), ``size_error`` and ``range_error``
+    (relative, see :func:`baselines.metrics.relative_error`); the compare plots aggregate them.
+    """
+
+    metrics: dict[str, Any]
+    trajectory: dict[str, np.ndarray] | None = None
+    estimation: dict[str, np.ndarray] | None = None
+
+
+_ESTIMATE_KEYS = ("l_hat", "z_hat", "r_d_hat")
+
+
+def slot_estimates(estimates, n_slots: int) -> np.ndarray:
+    """Per-slot estimates as an array ``(n_slots, 5)``: ``l_hat, z_hat, r_d_hat, centre_x, centre_y``.
+
+    ``estimates`` is what an agent's ``diagnostics()["estimates"]`` holds: a sequence with one entry
+    per track slot (a mapping with ``l_hat``, ``z_hat``, ``r_d_hat``, ``centre_hat``, or None for a
+    slot without an estimate), or a mapping of those keys to per-slot arrays, with an optional boolean
+    ``valid`` array (slots without an estimate yet). Missing values are NaN.
+    """
+    out = np.full((n_slots, 5), np.nan)
+    if isinstance(estimates, Mapping):
+        for j, key in enumerate(_ESTIMATE_KEYS):
+            if estimates.get(key) is not None:
+                out[:, j] = np.asarray(estimates[key], dtype=float).reshape(n_slots)
+        if estimates.get("centre_hat") is not None:
+            out[:, 3:] = np.asarray(estimates["centre_hat"], dtype=float).reshape(n_slots, 2)
+        if estimates.get("valid") is not None:
+            out[~np.asarray(estimates["valid"], dtype=bool).reshape(n_slots)] = np.nan
+        return out
+    for i, entry in enumerate(estimates):
+        if entry is None:
+            continue
+        for j, key in enumerate(_ESTIMATE_KEYS):
+            if entry.get(key) is not None:
+                out[i, j] = float(entry[key])
+        if entry.get("centre_hat") is not None:
+            out[i, 3:] = np.asarray(entry["centre_hat"], dtype=float).reshape(2)
+    return out
+
+
+def run_episode(
+    policy_name: str,
+    env_config: EnvConfig,
+    seed: int,
+    agent_config: EnvConfig | None = None,
+    keep_trajectory: bool = False,
+    policy_kwargs: Mapping[str, Any] | None = None,
+) -> EpisodeResult:
+    """Run one episode of ``policy_name`` on a fresh env reset with ``seed``; return its metrics.
+
+    The policy is built with ``agent_config`` (default: ``env_config``), ``seed`` and
+    ``policy_kwargs``. Estimates are read from ``diagnostics()`` right after each ``act`` (they belong
+    to that observation's frame) and compared with the truth in the ``info`` that came with the
+    observation.
+
+    The kept trajectory holds, over frames ``0..T`` (start and after each of the ``T`` steps): ``t``,
+    ``pose`` (true ``x, y, psi``), ``camera`` (``(T + 1, n_slots, 5)`` observation table: ``s``,
+    ``alpha``, ``beta``, time since seen, track age), ``slot_obstacle``, ``range_true``
+    (``(T + 1, n)``), ``cost``/``cross_track`` (per step, ``(T,)``); per step: ``action``
+    (normalised) and ``reward``; the scenario: ``centres``, ``radii``, ``danger_radii``, ``oversize``
+    (indices with ``L > L_max``), ``path_original`` (``x, y, psi`` table), ``seed``, ``dt``. For
+    estimating agents, per obstacle (the slot tracking it, NaN otherwise; last frame NaN, never
+    acted on): ``l_hat``, ``z_hat``, ``r_d_hat`` ``(T + 1, n)`` and ``centre_hat`` ``(T + 1, n, 2)``.
+    From the final ``diagnostics()``: ``path_planned`` and ``switch_times``/``switch_kinds`` (events).
+    Each entry of ``diagnostics()["trace"]`` becomes ``trace_<key>``: ``(T,)`` for a number, ``(T, n)``
+    per obstacle for a per-slot array.
+    """
+    env = VisionAvoidEnv(env_config)
+    policy = resolve_policy(
+        policy_name, agent_config or env_config, seed=seed, **(policy_kwargs or {})
+    )
+    n_slots = env_config.camera.n_slots
+    obs, info = env.reset(seed=seed)
+    policy.reset(obs, info)
+    path = info["path"]
+    priv = info["privileged"]
+    centres, radii, danger_radii = priv["centres"], priv["radii"], priv["danger_radii"]
+    oversize = np.array(info["oversize"], dtype=int).reshape(-1)
+    poses, times, cams = [priv["pose"]], [info["time"]], [obs["camera"]]
+    slots, ranges = [priv["slot_obstacle"]], [priv["range"]]
+    actions, rewards, costs, cross_track, act_seconds = [], [], [], [], []
+    estimates, traces = [], []
+    estimating = tracing = None
+    while True:
+        start = time.perf_counter()
+        action = policy.act(obs)
+        act_seconds.append(time.perf_counter() - start)
+        if estimating is None or estimating or tracing:
+            diag = policy.diagnostics()
+            if estimating is None:
+                estimating = "estimates" in diag
+                tracing = keep_trajectory and isinstance(diag.get("trace"), Mapping)
+            if estimating:
+                estimates.append(slot_estimates(diag["estimates"], n_slots))
+            if tracing:
+                traces.append({k: np.array(v, dtype=float) for k, v in diag["trace"].items()})
+        obs, reward, terminated, truncated, info = env.step(action)
+        policy.observe_info(info)
+        priv = info["privileged"]
+        actions.append(np.asarray(action, dtype=float).reshape(2))
+        rewards.append(reward)
+        costs.append(info["cost"])
+        cross_track.append(info["cross_track_error"])
+        poses.append(priv["pose"])
+        times.append(info["time"])
+        cams.append(obs["camera"])
+        slots.append(priv["slot_obstacle"])
+        ranges.append(priv["range"])
+        if terminated or truncated:
+            break
+    env.close()
+
+    pose = np.array(poses, dtype=float)
+    xy = pose[:, :2]
+    outcome = metrics.episode_outcome(info["is_success"], info["collision"])
+    diag = policy.diagnostics()
+    events = diag.get("events")
+    kinds = [str(e["kind"]) for e in events] if events is not None else None
+    row = {
+        "seed": seed,
+        "outcome": outcome,
+        "success": outcome == "success",
+        "collision": outcome == "collision",
+        "timeout": outcome == "timeout",
+        "return": metrics.episode_return(rewards),
+        "cost": metrics.danger_time(xy, centres, danger_radii, env_config.dt),
+        "min_clearance": metrics.min_clearance(xy, centres, radii),
+        "path_length_ratio": metrics.path_length_ratio(xy, path.length),
+        "time_to_goal": metrics.time_to_goal(outcome, info["time"]),
+        "mean_abs_cross_track": metrics.mean_abs_cross_track(cross_track),
+        "steps": len(actions),
+        "sim_time": float(info["time"]),
+        "n_obstacles": int(radii.size),
+        "n_oversize": int(oversize.size),
+        "size_error": math.nan,
+        "range_error": math.nan,
+        "deformations": kinds.count("deform") if kinds is not None else math.nan,
+        "deformation_failures": kinds.count("deform_failed") if kinds is not None else math.nan,
+        "policy_ms_per_step": metrics.ms_per_step(act_seconds),
+    }
+    slot_obstacle = np.array(slots, dtype=int)
+    true_range = np.array(ranges, dtype=float).reshape(len(ranges), radii.size)
+    camera = np.array(cams, dtype=np.float32).reshape(len(cams), n_slots, -1)
+    estimation = est = None
+    if estimating:
+        est = np.array(estimates)  # (T, n_slots, 5): frames 0..T-1, the ones the policy acted on
+        so = slot_obstacle[:-1]
+        tracked = so >= 0
+        k = np.where(tracked, so, 0)
+        if radii.size:
+            true_l = radii[k]
+            true_z = np.take_along_axis(true_range[:-1], k, axis=1)
+        else:
+            true_l = true_z = np.full(so.shape, np.nan)
+        size_err = metrics.relative_error(est[..., 0], true_l)[tracked]
+        range_err = metrics.relative_error(est[..., 1], true_z)[tracked]
+        row["size_error"] = metrics.median_relative_error(est[..., 0][tracked], true_l[tracked])
+        row["range_error"] = metrics.median_relative_error(est[..., 1][tracked], true_z[tracked])
+        estimation = {
+            "track_age": metrics.track_age(np.array(times), slot_obstacle)[:-1][tracked],
+            "size_error": size_err,
+            "range_error": range_err,
+        }
+    trajectory = None
+    if keep_trajectory:
+        trajectory = {
+            "t": np.array(times, dtype=float),
+            "pose": pose,
+            "action": np.array(actions, dtype=float).reshape(-1, 2),
+            "reward": np.array(rewards, dtype=float),
+            "cost": np.array(costs, dtype=float),
+            "cross_track": np.array(cross_track, dtype=float),
+            "camera": camera,
+            "slot_obstacle": slot_obstacle,
+            "range_true": true_range,
+            "centres": np.asarray(centres, dtype=float).reshape(-1, 2),
+            "radii": np.asarray(radii, dtype=float),
+            "danger_radii": np.asarray(danger_radii, dtype=float),
+            "oversize": oversize,
+            "path_original": np.stack((path.x, path.y, path.psi), axis=1),
+            "seed": np.array(seed),
+            "dt": np.array(env_config.dt),
+        }
+        if est is not None:
+            per_obstacle = np.full((pose.shape[0], radii.size, 5), np.nan)
+            per_obstacle[:-1] = metrics.slots_to_obstacles(est, slot_obstacle[:-1], radii.size)
+            trajectory["l_hat"] = per_obstacle[..., 0]
+            trajectory["z_hat"] = per_obstacle[..., 1]
+            trajectory["r_d_hat"] = per_obstacle[..., 2]
+            trajectory["centre_hat"] = per_obstacle[..., 3:]
+        planned = diag.get("path")
+        if planned is not None:
+            trajectory["path_planned"] = np.stack((planned.x, planned.y, planned.psi), axis=1)
+        for key in traces[0] if traces else ():
+            series = np.array([tr[key] for tr in traces], dtype=float)
+            if series.ndim == 2 and series.shape[1] == n_slots:
+                series = metrics.slots_to_obstacles(series, slot_obstacle[:-1], radii.size)
+            trajectory[f"trace_{key}"] = series
+        if events is not None:
+            trajectory["switch_times"] = np.array([float(e["t"]) for e in events], dtype=float)
+            trajectory["switch_kinds"] = np.array(kinds, dtype=str)
+    return EpisodeResult(row, trajectory, estimation)
+
+
+# ---------------------------------------------------------------------------------- the pool
+@dataclass(frozen=True)
+class EpisodeTask:
+    """Everything a worker needs to rebuild and run one episode: names, seeds, config overrides."""
+
+    policy: str
+    suite: str
+    env: Mapping[str, Any]
+    agent: Mapping[str, Any]
+    seed: int
+    episode: int
+    keep_trajectory: bool = False
+
+
+def run_task(task: EpisodeTask) -> EpisodeResult:
+    """Run one :class:`EpisodeTask` (in any process); the row gets the task's episode index."""
+    env_config = make_config(task.env)
+    agent_config = env_config.replace(**task.agent)
+    try:
+        result = run_episode(
+            task.policy, env_config, task.seed, agent_config, keep_trajectory=task.keep_trajectory
+        )
+    except Exception as exc:
+        raise RuntimeError(
+            f"policy '{task.policy}' on suite '{task.suite}', seed {task.seed} failed: "
+            f"{type(exc).__name__}: {exc}"
+        ) from exc
+    result.metrics["episode"] = task.episode
+    return result
+
+
+def _progress_bar(total: int, desc: str, enabled: bool):
+    """A tqdm bar on stderr, or None when disabled or tqdm is not installed."""
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, desc=desc, unit="ep", file=sys.stderr, dynamic_ncols=True)
+
+
+def run_tasks(
+    tasks: Sequence[EpisodeTask], workers: int = 1, progress: bool = False, desc: str = "episodes"
+) -> list[EpisodeResult]:
+    """Run ``tasks`` with ``workers`` processes (1: in this process); results in task order."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    bar = _progress_bar(len(tasks), desc, progress)
+    results: list[EpisodeResult | None] = [None] * len(tasks)
+    try:
+        if workers == 1 or len(tasks) <= 1:
+            for i, task in enumerate(tasks):
+                results[i] = run_task(task)
+                if bar is not None:
+                    bar.update(1)
+        else:
+            context = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(min(workers, len(tasks)), mp_context=context) as pool:
+                futures = {pool.submit(run_task, task): i for i, task in enumerate(tasks)}
+                try:
+                    for future in as_completed(futures):
+                        results[futures[future]] = future.result()
+                        if bar is not None:
+                            bar.update(1)
+                except BaseException:
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    raise
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+# ---------------------------------------------------------------------------------- evaluations
+@dataclass
+class Evaluation:
+    """The episodes of one policy on one suite."""
+
+    policy: str
+    suite: Suite
+    seed: int
+    results: list[EpisodeResult] = field(default_factory=list)
+    _summary: dict[str, Any] | None = field(default=None, init=False, repr=False)
+
+    @property
+    def rows(self) -> list[dict[str, Any]]:
+        """The ``episodes.csv`` rows in episode order."""
+        return [r.metrics for r in self.results]
+
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` content (see :func:`summarize`), computed once the results are in."""
+        if self._summary is None:
+            self._summary = summarize(self.rows, self.policy, self.suite.name, self.seed)
+        return self._summary
+
+
+def evaluate_grid(
+    policies: Sequence[str],
+    suites: Sequence[Suite],
+    episodes: int | None = None,
+    seed: int = 0,
+    workers: int = 1,
+    trajectories: str = "none",
+    progress: bool = False,
+) -> list[Evaluation]:
+    """Evaluate every policy on every suite (one shared pool); one :class:`Evaluation` per pair.
+
+    ``episodes`` defaults to each suite's own count; ``seed`` shifts every suite's seed range;
+    ``trajectories`` keeps the trajectories of ``"none"``, the ``"first"`` or ``"all"`` episodes.
+    """
+    if trajectories not in ("none", "first", "all"):
+        raise ValueError(f"trajectories must be 'none', 'first' or 'all', got {trajectories!r}")
+    for name in policies:
+        check_policy(name)
+    tasks, spans, evaluations = [], [], []
+    for suite in suites:
+        seeds = suite.seeds(episodes, seed)
+        for name in policies:
+            begin = len(tasks)
+            for i, s in enumerate(seeds):
+                keep = trajectories == "all" or (trajectories == "first" and i == 0)
+                tasks.append(EpisodeTask(name, suite.name, suite.env, suite.agent, s, i, keep))
+            spans.append((begin, len(tasks)))
+            evaluations.append(Evaluation(name, suite, seed))
+    results = run_tasks(tasks, workers, progress, desc="evaluate")
+    for evaluation, (begin, end) in zip(evaluations, spans):
+        evaluation.results = results[begin:end]
+    return evaluations
+
+
+def evaluate(
+    policy: str,
+    suite: Suite,
+    episodes: int | None = None,
+    seed: int = 0,
+    workers: int = 1,
+    keep_trajectories: bool = False,
+    progress: bool = False,
+) -> Evaluation:
+    """Evaluate ``policy`` on ``suite`` (see :func:`evaluate_grid`)."""
+    check_seed_range(suite.episodes if episodes is None else episodes, seed)
+    trajectories = "all" if keep_trajectories else "none"
+    return evaluate_grid([policy], [suite], episodes, seed, workers, trajectories, progress)[0]
+
+
+def _rate(rows, key: str) -> tuple[float, tuple[float, float]]:
+    k = sum(bool(r[key]) for r in rows)
+    n = len(rows)
+    return (k / n if n else math.nan), wilson_interval(k, n, CONFIDENCE)
+
+
+def _mean(values) -> tuple[float, tuple[float, float]]:
+    x = np.asarray([v for v in values if not math.isnan(v)], dtype=float)
+    mean = float(np.mean(x)) if x.size else math.nan
+    return mean, bootstrap_interval(x, CONFIDENCE)
+
+
+def summarize(rows: Sequence[Mapping[str, Any]], policy: str, suite: str, seed: int) -> dict:
+    """Summary of episode rows: rates with Wilson intervals, means with bootstrap intervals.
+
+    Rates and ``mean_return``, ``mean_cost``, ``mean_min_clearance`` and ``policy_ms_per_step`` are over
+    all episodes; ``worst_min_clearance`` is the smallest minimum clearance of any episode (no
+    interval); ``mean_path_length_ratio`` and ``mean_time_to_goal`` are over the successful episodes
+    only (a collision cuts the path short; NaN, written ``null``, when none succeeded). ``ci`` maps
+    each rate and mean to its 95% interval ``[low, high]``.
+    """
+    success = [r for r in rows if r["success"]]
+    out: dict[str, Any] = {"policy": policy, "suite": suite, "episodes": len(rows), "seed": seed}
+    ci: dict[str, tuple[float, float]] = {}
+    for key, column in (
+        ("success_rate", "success"),
+        ("collision_rate", "collision"),
+        ("timeout_rate", "timeout"),
+    ):
+        out[key], ci[key] = _rate(rows, column)
+    means = (
+        ("mean_return", "return", rows),
+        ("mean_cost", "cost", rows),
+        ("mean_min_clearance", "min_clearance", rows),
+        ("mean_path_length_ratio", "path_length_ratio", success),
+        ("mean_time_to_goal", "time_to_goal", success),
+        ("policy_ms_per_step", "policy_ms_per_step", rows),
+    )
+    for key, column, subset in means:
+        out[key], ci[key] = _mean([float(r[column]) for r in subset])
+        if key == "mean_min_clearance":
+            clearances = [float(r["min_clearance"]) for r in rows]
+            out["worst_min_clearance"] = min(clearances) if clearances else math.nan
+    out["ci"] = {k: list(v) for k, v in ci.items()}
+    return {k: out[k] for k in (*SUMMARY_KEYS, "ci")}
+
+
+def trajectory_file(out_dir: str | FilePath, row: Mapping[str, Any]) -> FilePath:
+    """Where the trajectory NPZ of an episode row goes under ``out_dir``."""
+    return (
+        FilePath(out_dir) / "trajectories" / f"episode_{row['episode']:05d}_seed_{row['seed']}.npz"
+    )
+
+
+def write_evaluation(out_dir: str | FilePath, evaluation: Evaluation) -> dict:
+    """Write ``trajectories/*.npz`` (kept ones), ``episodes.csv`` and ``summary.json``; return the summary."""
+    out_dir = prepare_out_dir(out_dir)
+    kept = [r for r in evaluation.results if r.trajectory is not None]
+    if kept:
+        (out_dir / "trajectories").mkdir(exist_ok=True)
+    for result in kept:
+        arrays = dict(result.trajectory)
+        arrays["policy"] = np.array(evaluation.policy)
+        arrays["suite"] = np.array(evaluation.suite.name)
+        write_npz(trajectory_file(out_dir, result.metrics), arrays)
+    write_csv(out_dir / "episodes.csv", evaluation.rows, EPISODE_COLUMNS)
+    summary = evaluation.summary()
+    write_json(out_dir / "summary.json", summary)
+    return summary
