@@ -24,6 +24,9 @@ import numpy as np
 
 from vision_avoid_env.paths import Path
 
+#: Arclength between path samples checked by :func:`path_criterion` (m).
+SAMPLE_SPACING = 0.1
+
 
 def _obstacle_arrays(centres, r_d):
     """Validate ``centres`` (m, 2) and broadcast ``r_d`` to (m,)."""
@@ -67,8 +70,10 @@ def literal_criterion(x, y, psi, centres, r_d, z, sensor_range, *, ahead_only=Tr
 def path_criterion(path: Path, s_from: float, s_to: float, centres, r_d) -> np.ndarray:
     """Whether the planned path between abscissae ``s_from`` and ``s_to`` enters each danger disc.
 
-    The path is sampled on its table (every grid point in ``[s_from, s_to]`` plus both end points,
-    interpolated); obstacle ``i`` is flagged when some sample lies strictly inside its disc,
+    The path is sampled on its table (grid points in ``[s_from, s_to]`` every :data:`SAMPLE_SPACING`
+    of arclength or every point of a coarser table, plus both end points, interpolated); an intrusion
+    between two samples is missed only if shallower than ``spacing^2 / (8 r_d)`` (under 1 mm for
+    ``r_d >= 1.25 m``); obstacle ``i`` is flagged when some sample lies strictly inside its disc,
     ``|p(s) - P_i| < r_d_i``. Shape (m,) of bool. ``s_from`` and ``s_to`` are clipped to the path.
     """
     centres, r_d = _obstacle_arrays(centres, r_d)
@@ -77,8 +82,10 @@ def path_criterion(path: Path, s_from: float, s_to: float, centres, r_d) -> np.n
         raise ValueError(f"path_criterion needs s_from <= s_to, got {s_from} > {s_to}")
     k0 = int(np.ceil(lo / path.ds))
     k1 = int(np.floor(hi / path.ds)) + 1
-    ends = path.at(np.array([lo, hi]))
-    px = np.concatenate((path.x[k0:k1], ends[0]))
-    py = np.concatenate((path.y[k0:k1], ends[1]))
-    d2 = (px[:, None] - centres[:, 0]) ** 2 + (py[:, None] - centres[:, 1]) ** 2
-    return np.any(d2 < r_d**2, axis=0)
+    stride = max(1, int(SAMPLE_SPACING / path.ds))
+    ends = path.at(lo), path.at(hi)
+    px = np.concatenate((path.x[k0:k1:stride], (ends[0][0], ends[1][0])))
+    py = np.concatenate((path.y[k0:k1:stride], (ends[0][1], ends[1][1])))
+    dx = px[:, None] - centres[:, 0]
+    dy = py[:, None] - centres[:, 1]
+    return (dx * dx + dy * dy < r_d * r_d).any(axis=0)

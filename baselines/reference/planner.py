@@ -40,6 +40,9 @@ from .follower import FollowerGains, PathFollower
 
 #: Largest danger radius handed to the deformation (m): Eq. (31) can be infinite (|f| = 0).
 PLANNING_RADIUS_CAP = 1.0e3
+#: Deformation settings of the agent: a 10 cm input grid and up to 10 cm of point motion per
+#: iteration halve the cost of a deformation against the library defaults at no loss in success.
+DEFORMATION_DEFAULTS = {"step": 0.1, "max_displacement": 0.1}
 #: When the robot is inside a believed disc, the disc planned on ends this far (m) from the robot.
 INSIDE_MARGIN = 0.3
 
@@ -66,6 +69,10 @@ class PlannerSettings:
     retry_interval : seconds before a failed deformation is retried.
     hysteresis : a deformation clears ``R_d_hat + hysteresis`` (m), while the criterion fires on
         ``R_d_hat``: estimate noise of less than that does not trigger a re-plan every frame.
+    replan_interval, urgent_distance : a re-plan for obstacles the current deformation already
+        avoids waits ``replan_interval`` (s) after the last plan unless a violated disc is within
+        ``urgent_distance`` (m) of the robot: estimates keep improving, so a far violation is best
+        re-planned once on a better estimate than on every frame of the refinement.
     speed : desired speed profile v_d (m/s), 1 m/s as in Sec. IV.
     deformation : keyword arguments for :func:`~baselines.reference.deformation.deform_path`.
     """
@@ -74,9 +81,11 @@ class PlannerSettings:
     lookahead: float = 12.0
     criterion: str = "path"
     retry_interval: float = 0.5
-    hysteresis: float = 0.1
+    hysteresis: float = 0.2
+    replan_interval: float = 1.0
+    urgent_distance: float = 2.0
     speed: float = 1.0
-    deformation: dict = field(default_factory=dict)
+    deformation: dict = field(default_factory=lambda: dict(DEFORMATION_DEFAULTS))
 
     def __post_init__(self):
         if self.criterion not in ("path", "literal"):
@@ -107,6 +116,7 @@ class Planner:
         self.events = []
         self.replan_time = 0.0
         self._retry_at = -math.inf
+        self._planned_at = -math.inf
 
     # ------------------------------------------------------------------ per frame
     def command(self, t: float, x: float, y: float, psi: float, v: float, dt: float, beliefs: dict):
@@ -140,11 +150,17 @@ class Planner:
         violated = self._violations(x, y, psi, centres, r_d)
         if not violated.any() or t < self._retry_at:
             return
+        dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
+        known = {keys[i] for i in np.flatnonzero(violated)} <= self.deformed_for
+        urgent = np.any(dist[violated] - r_d[violated] < self.settings.urgent_distance)
+        if known and not urgent and t < self._planned_at + self.settings.replan_interval:
+            return
         s_robot = self.follower.s
         window = choose_window(self.path, s_robot, centres[violated], r_d[violated])
         if window is None:
             return
-        near = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - r_d < self.settings.lookahead
+        near = dist - r_d < self.settings.lookahead
+        self._planned_at = t
         t0 = time.perf_counter()
         inflated = r_d[near] + self.settings.hysteresis
         result = deform_path(

@@ -110,6 +110,9 @@ class FastEstimatorBeliefs:
         s, alpha, beta, _, age = camera.T
         measured = s > 0.5
         bound = measured | (age > 0.0)
+        if not (bound.any() or self.prev_bound.any()):
+            self._forget(x, y, psi)  # nothing tracked: only the remembered beliefs age out
+            return
         fresh = bound & (~self.prev_bound | (age < self.prev_age))
         for i in np.flatnonzero((fresh | (~bound & self.prev_bound)) & self.has_estimate):
             self.released[(i, int(self.generation[i]))] = Belief(
@@ -132,8 +135,7 @@ class FastEstimatorBeliefs:
             z_hat = l_hat / np.tan(np.clip(alpha, 1e-9, math.pi - 1e-9) / 2.0)
             bearing = psi - beta
             centre = np.stack((x + z_hat * np.cos(bearing), y + z_hat * np.sin(bearing)), axis=1)
-            g2 = gamma_2(gamma_1(self.bank.age, self.gains, self._mu, self._d_om), f_norm)
-            r_d = self._danger_radius(l_hat, g2)
+            r_d = self._danger_radius(l_hat, f_norm)
             self.centre[upd] = centre[upd]
             self.r_d[upd] = r_d[upd]
             self.z_hat[upd] = z_hat[upd]
@@ -141,12 +143,16 @@ class FastEstimatorBeliefs:
         self.l_hat = np.where(bound, l_hat, math.nan)
         self._forget(x, y, psi)
 
-    def _danger_radius(self, l_hat: np.ndarray, g2: np.ndarray) -> np.ndarray:
+    def _danger_radius(self, l_hat: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
         """``R_d_hat`` per slot. Eq. (31) (policies ``paper``, ``guaranteed_min``) is Proposition 1's bound
         on the estimator's own ``L_hat`` (Eq. 25), so it uses that one; ``estimate`` uses ``l_hat``."""
         task = self.config.task
-        l_eq25 = self.bank.l_hat if self.policy in ("paper", "guaranteed_min") else l_hat
-        return danger_radius(self.policy, l_eq25, task.safety_distance, task.l_max, g2, self.margin)
+        if self.policy not in ("paper", "guaranteed_min"):
+            return danger_radius(
+                self.policy, l_hat, task.safety_distance, task.l_max, None, self.margin
+            )
+        g2 = gamma_2(gamma_1(self.bank.age, self.gains, self._mu, self._d_om), f_norm)
+        return danger_radius(self.policy, self.bank.l_hat, task.safety_distance, task.l_max, g2)
 
     def _size(self, measured: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
         """``L_hat`` per slot: Eq. (25) per frame, or fused over the track (``size="fused"``).
@@ -179,6 +185,8 @@ class FastEstimatorBeliefs:
 
     def step(self, camera: np.ndarray, v: float, r_cmd: float) -> None:
         """Advance the estimators over the coming frame with the commanded yaw rate held."""
+        if not self.prev_bound.any():
+            return  # no slot is tracked: every estimator is reset when its slot is bound
         s, alpha, beta = camera[:, 0] > 0.5, camera[:, 1], camera[:, 2]
         self.bank.step(s, alpha, beta, v, r_cmd)
 
