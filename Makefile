@@ -23,8 +23,9 @@ $(VENV)/.installed-dev: $(VENV)/.installed-base
 	$(PIP) install --quiet -e '.[dev]'
 	touch $@
 
+# The baseline comparison on its default grid (every available baseline, suites standard and paper).
 demo: $(VENV)/.installed-base
-	$(PY) -m vision_avoid_env.demo
+	$(VENV)/bin/vision-avoid compare --episodes 30 --workers 2 --out results/demo
 
 test: $(VENV)/.installed-dev
 	$(PY) -m pytest -q
