@@ -25,7 +25,7 @@ import numpy as np
 from . import plots
 from .cli import UsageError
 from .evaluate_cmd import check_counts
-from .evaluation import check_policy, evaluate_grid, write_evaluation
+from .evaluation import EpisodeCache, check_policy, evaluate_grid, write_evaluation
 from .io import atomic_write_text, prepare_out_dir, write_csv, write_json, write_png
 from .policy import available_policies
 from .suites import check_seed_range, get_suite, load_suites
@@ -70,6 +70,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="shift of every suite's seed range")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the episodes an interrupted run of the same command finished in --out",
+    )
 
 
 def split_names(text: str, what: str) -> list[str]:
@@ -202,6 +207,7 @@ def run(args: argparse.Namespace) -> int:
         args.workers,
         trajectories="first",
         progress=True,
+        cache=EpisodeCache(out / ".episodes", resume=args.resume),
     )
     for e in evaluations:
         write_evaluation(out / "runs" / e.suite.name / e.policy, e)

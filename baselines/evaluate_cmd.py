@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 
 from .cli import UsageError
-from .evaluation import check_policy, evaluate, write_evaluation
+from .evaluation import EpisodeCache, check_policy, evaluate, write_evaluation
 from .io import prepare_out_dir
 from .suites import check_seed_range, get_suite
 
@@ -39,6 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--save-trajectories", action="store_true", help="write one NPZ per episode"
     )
     parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the episodes an interrupted run of the same command finished in --out",
+    )
 
 
 def check_counts(episodes: int | None, workers: int, seed: int) -> None:
@@ -76,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         keep_trajectories=args.save_trajectories,
         progress=True,
+        cache=EpisodeCache(out / ".episodes", resume=args.resume),
     )
     summary = write_evaluation(out, evaluation)
     print(

@@ -18,13 +18,17 @@ unknown to them (use ``workers=1`` for it).
 
 Files (all written atomically by :mod:`baselines.io`): ``episodes.csv``, then ``summary.json`` last, so
 a folder with a ``summary.json`` holds a finished run; with trajectories, ``trajectories/*.npz`` first.
+While it runs, every finished episode is kept in ``.episodes/`` (:class:`EpisodeCache`), so
+``--resume`` after an interruption runs only the episodes that had not finished.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import multiprocessing
 import os
+import pickle
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -39,7 +43,7 @@ from vision_avoid_env.config import EnvConfig, make_config
 from vision_avoid_env.env import VisionAvoidEnv
 
 from . import metrics
-from .io import prepare_out_dir, write_csv, write_json, write_npz
+from .io import atomic_write_bytes, prepare_out_dir, write_csv, write_json, write_npz
 from .policy import Policy, available_policies, make_policy
 from .stats import bootstrap_interval, wilson_interval
 from .suites import Suite, check_seed_range
@@ -360,6 +364,38 @@ def run_task(task: EpisodeTask) -> EpisodeResult:
     return result
 
 
+class EpisodeCache:
+    """Finished episodes kept on disk so an interrupted ``evaluate``/``compare`` can ``--resume``.
+
+    One file per finished task, named by a hash of the task and written atomically (temporary file,
+    then rename), so a killed run leaves only whole files; a file that does not load, or holds another
+    task, is ignored and its episode run again. The files are pickles this package wrote itself in
+    the output folder the user named; they are loaded only from there.
+    """
+
+    def __init__(self, folder: str | FilePath, resume: bool):
+        self.folder = FilePath(folder)
+        if not resume and self.folder.exists():
+            for stale in self.folder.glob("*.pkl"):
+                stale.unlink()
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def _file(self, task: EpisodeTask) -> FilePath:
+        digest = hashlib.sha256(repr(task).encode()).hexdigest()[:24]
+        return self.folder / f"{digest}.pkl"
+
+    def load(self, task: EpisodeTask) -> EpisodeResult | None:
+        """The cached result of ``task``, or None (absent, unreadable or for another task)."""
+        try:
+            cached_task, result = pickle.loads(self._file(task).read_bytes())
+        except (OSError, pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError):
+            return None
+        return result if cached_task == task else None
+
+    def store(self, task: EpisodeTask, result: EpisodeResult) -> None:
+        atomic_write_bytes(self._file(task), pickle.dumps((task, result)))
+
+
 def _progress_bar(total: int, desc: str, enabled: bool):
     """A tqdm bar on stderr, or None when disabled or tqdm is not installed."""
     if not enabled:
@@ -372,28 +408,44 @@ def _progress_bar(total: int, desc: str, enabled: bool):
 
 
 def run_tasks(
-    tasks: Sequence[EpisodeTask], workers: int = 1, progress: bool = False, desc: str = "episodes"
+    tasks: Sequence[EpisodeTask],
+    workers: int = 1,
+    progress: bool = False,
+    desc: str = "episodes",
+    cache: EpisodeCache | None = None,
 ) -> list[EpisodeResult]:
-    """Run ``tasks`` with ``workers`` processes (1: in this process); results in task order."""
+    """Run ``tasks`` with ``workers`` processes (1: in this process); results in task order.
+
+    With a ``cache``, tasks it already holds are not run again and every finished one is stored.
+    """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
-    bar = _progress_bar(len(tasks), desc, progress)
     results: list[EpisodeResult | None] = [None] * len(tasks)
+    if cache is not None:
+        results = [cache.load(task) for task in tasks]
+    todo = [i for i, r in enumerate(results) if r is None]
+    bar = _progress_bar(len(tasks), desc, progress)
+    if bar is not None:
+        bar.update(len(tasks) - len(todo))
+
+    def finish(i: int, result: EpisodeResult) -> None:
+        results[i] = result
+        if cache is not None:
+            cache.store(tasks[i], result)
+        if bar is not None:
+            bar.update(1)
+
     try:
-        if workers == 1 or len(tasks) <= 1:
-            for i, task in enumerate(tasks):
-                results[i] = run_task(task)
-                if bar is not None:
-                    bar.update(1)
+        if workers == 1 or len(todo) <= 1:
+            for i in todo:
+                finish(i, run_task(tasks[i]))
         else:
             context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(min(workers, len(tasks)), mp_context=context) as pool:
-                futures = {pool.submit(run_task, task): i for i, task in enumerate(tasks)}
+            with ProcessPoolExecutor(min(workers, len(todo)), mp_context=context) as pool:
+                futures = {pool.submit(run_task, tasks[i]): i for i in todo}
                 try:
                     for future in as_completed(futures):
-                        results[futures[future]] = future.result()
-                        if bar is not None:
-                            bar.update(1)
+                        finish(futures[future], future.result())
                 except BaseException:
                     pool.shutdown(wait=True, cancel_futures=True)
                     raise
@@ -434,11 +486,13 @@ def evaluate_grid(
     workers: int = 1,
     trajectories: str = "none",
     progress: bool = False,
+    cache: EpisodeCache | None = None,
 ) -> list[Evaluation]:
     """Evaluate every policy on every suite (one shared pool); one :class:`Evaluation` per pair.
 
     ``episodes`` defaults to each suite's own count; ``seed`` shifts every suite's seed range;
-    ``trajectories`` keeps the trajectories of ``"none"``, the ``"first"`` or ``"all"`` episodes.
+    ``trajectories`` keeps the trajectories of ``"none"``, the ``"first"`` or ``"all"`` episodes;
+    ``cache`` (see :class:`EpisodeCache`) makes the run resumable.
     """
     if trajectories not in ("none", "first", "all"):
         raise ValueError(f"trajectories must be 'none', 'first' or 'all', got {trajectories!r}")
@@ -454,7 +508,7 @@ def evaluate_grid(
                 tasks.append(EpisodeTask(name, suite.name, suite.env, suite.agent, s, i, keep))
             spans.append((begin, len(tasks)))
             evaluations.append(Evaluation(name, suite, seed))
-    results = run_tasks(tasks, workers, progress, desc="evaluate")
+    results = run_tasks(tasks, workers, progress, desc="evaluate", cache=cache)
     for evaluation, (begin, end) in zip(evaluations, spans):
         evaluation.results = results[begin:end]
     return evaluations
@@ -468,11 +522,14 @@ def evaluate(
     workers: int = 1,
     keep_trajectories: bool = False,
     progress: bool = False,
+    cache: EpisodeCache | None = None,
 ) -> Evaluation:
     """Evaluate ``policy`` on ``suite`` (see :func:`evaluate_grid`)."""
     check_seed_range(suite.episodes if episodes is None else episodes, seed)
     trajectories = "all" if keep_trajectories else "none"
-    return evaluate_grid([policy], [suite], episodes, seed, workers, trajectories, progress)[0]
+    return evaluate_grid([policy], [suite], episodes, seed, workers, trajectories, progress, cache)[
+        0
+    ]
 
 
 def _rate(rows, key: str) -> tuple[float, tuple[float, float]]:
