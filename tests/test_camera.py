@@ -10,6 +10,7 @@ import pytest
 from vision_avoid_env.camera import (
     CAMERA_COLUMNS,
     DROPPED,
+    FRAMES_PER_DRAW,
     OCCLUDED,
     OUT_OF_FOV,
     OUT_OF_RANGE,
@@ -21,10 +22,15 @@ from vision_avoid_env.camera import (
     PeriodicDropout,
     TrackSlots,
     apply_noise,
+    draw_frame_uniforms,
     frame_to_array,
+    los_angles,
     make_dropout,
+    measure,
     natural_visibility,
+    noise_factors,
     true_angles,
+    visibility,
 )
 from vision_avoid_env.unicycle import arc_step, wrap_angle
 
@@ -600,3 +606,105 @@ def test_camera_validation():
     cam.reset(np.random.default_rng(), np.zeros((0, 2)), np.zeros(0))  # no obstacles is fine
     f = cam.frame(0.0, 0.0, 0.0, np.random.default_rng())
     assert f.s.shape == (8,) and not f.s.any() and f.alpha_true.shape == (0,)
+
+
+# ---------------------------------------------------------------------------------------------
+# The forms the camera and the batched env use
+
+
+def _random_layout(rng, n):
+    centres = rng.uniform(-6.0, 6.0, (n, 2))
+    radii = rng.uniform(0.2, 1.5, n)
+    keep = np.hypot(centres[:, 0], centres[:, 1]) > radii + 0.1
+    return centres[keep], radii[keep]
+
+
+@pytest.mark.parametrize("fov", [2 * np.pi, np.radians(100.0)])
+def test_line_of_sight_visibility_matches_the_bearing_form(fov):
+    rng = np.random.default_rng(8)
+    occluded = 0
+    for _ in range(300):
+        centres, radii = _random_layout(rng, 6)
+        psi = rng.uniform(-np.pi, np.pi)
+        zx, zy = centres[:, 0], centres[:, 1]
+        alpha, beta, z = true_angles(0.0, 0.0, psi, centres, radii)
+        got_visible, got_reason, count = visibility(zx, zy, z, beta, radii, 5.0, fov, True)
+        visible, reason = natural_visibility(beta, z, radii, 5.0, fov, True)
+        np.testing.assert_array_equal(got_reason, reason)
+        np.testing.assert_array_equal(got_visible, visible)
+        assert count == np.count_nonzero(visible)
+        occluded += np.count_nonzero(reason == OCCLUDED)
+    assert occluded > 20
+
+
+def test_visibility_of_many_envs_is_that_of_each():
+    rng = np.random.default_rng(9)
+    layouts = [_random_layout(rng, 8)[0][:5] for _ in range(40)]
+    centres = np.stack(layouts, axis=-1)  # (5, 2, n_envs)
+    radii = rng.uniform(0.2, 1.5, (5, 40))
+    psi = rng.uniform(-np.pi, np.pi, 40)
+    zx, zy = centres[:, 0], centres[:, 1]
+    alpha, beta, z = los_angles(zx, zy, psi, radii)
+    visible, reason, count = visibility(zx, zy, z, beta, radii, 5.0, np.radians(200.0), True)
+    for e in range(40):
+        a, b, c = los_angles(zx[:, e], zy[:, e], psi[e], radii[:, e])
+        np.testing.assert_array_equal((alpha[:, e], beta[:, e], z[:, e]), (a, b, c))
+        v, r, k = visibility(zx[:, e], zy[:, e], c, b, radii[:, e], 5.0, np.radians(200.0), True)
+        np.testing.assert_array_equal(visible[:, e], v)
+        np.testing.assert_array_equal(reason[:, e], r)
+        assert count[e] == k
+
+
+def test_frames_draw_their_numbers_in_blocks():
+    centres, radii = _obstacles()
+    n = radii.size
+    cam = Camera(dropout=MarkovDropout(0.05), noise_model="uniform")
+    rng, reference = np.random.default_rng(3), np.random.default_rng(3)
+    cam.reset(rng, centres, radii)
+    reference.random(n)  # the Markov chains' initial states
+    cam.frame(0.0, 0.0, 0.0, rng)  # the first frame draws a block of FRAMES_PER_DRAW frames
+    block = reference.random((FRAMES_PER_DRAW, 3, n))
+    assert rng.random() == reference.random()
+    rng = np.random.default_rng(3)
+    cam.reset(rng, centres, radii)
+    lost = MarkovDropout(0.05)
+    lost.reset(np.random.default_rng(3), n)
+    for k in range(FRAMES_PER_DRAW + 1):
+        frame = cam.frame(0.0, 0.0, 0.0, rng)
+        if k < FRAMES_PER_DRAW:  # row 2 of each frame drives the drop-out model
+            expected = lost.advance(block[k, 2])
+            dropped = frame.reason == DROPPED
+            np.testing.assert_array_equal(dropped, expected & (frame.z_true <= 5.0))
+    reference = np.random.default_rng(3)
+    reference.random(n + 2 * 3 * n * FRAMES_PER_DRAW)  # a second block after K frames
+    assert rng.random() == reference.random()
+
+
+def test_noise_factors_of_a_block_are_those_of_apply_noise():
+    alpha, beta = _noise_inputs(6)
+    for model in ("uniform", "gaussian"):
+        block = draw_frame_uniforms(np.random.default_rng(2), 6, model, 0.05)
+        factors = np.random.default_rng(2).random((FRAMES_PER_DRAW, 3, 6))[0, :2]
+        noise_factors(factors, model, 0.05)
+        np.testing.assert_array_equal(block[0, :2], factors)
+        alpha_m, beta_m = measure(alpha, beta, block[0, 0], block[0, 1])
+        want = apply_noise(alpha, beta, np.random.default_rng(2), model, 0.05)
+        np.testing.assert_array_equal(alpha_m, want[0])
+        np.testing.assert_array_equal(beta_m, want[1])
+
+
+def test_dropout_advance_with_given_uniforms_equals_step():
+    for make in (
+        lambda: BernoulliDropout(0.05, p=0.3),
+        lambda: MarkovDropout(0.05),
+        lambda: PeriodicDropout(0.05),
+    ):
+        model, twin = make(), make()
+        a, b = np.random.default_rng(5), np.random.default_rng(5)
+        model.reset(a, 7)
+        twin.reset(b, 7)
+        for _ in range(50):
+            stepped = model.step(a)
+            needs = not isinstance(model, PeriodicDropout)
+            advanced = twin.advance(b.random(7) if needs else None)
+            np.testing.assert_array_equal(stepped, advanced)

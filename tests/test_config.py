@@ -36,6 +36,16 @@ def test_defaults_are_the_paper_settings():
         ({"task": {"l_min": 3.0}}, "l_min must not exceed task.l_max"),
         ({"camera": {"sensor_range": 0.5}}, "sensor_range must exceed task.safety_distance"),
         ({"robot": {"v_min": 3.0}}, "v_min must be below"),
+        ({"robot": {"nominal_speed": 2.5}}, "nominal_speed must lie between"),
+        (
+            {
+                "dt": 0.1,
+                "camera": {
+                    "dropout": {"kind": "markov", "loss_fraction": 0.75, "mean_burst": 0.25}
+                },
+            },
+            "loss probability of 1.2 per frame",
+        ),
         ({"scenario": {"n_obstacles_min": 5}}, "n_obstacles_min must not exceed"),
     ],
 )

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from vision_avoid_env.paths import Path, Waypoint, _eval_quintic, quintic_segment
+from vision_avoid_env.paths import (
+    Path,
+    PathTable,
+    PathTableBatch,
+    Waypoint,
+    _eval_quintic,
+    quintic_segment,
+)
 
 
 def test_quintic_segment_matches_end_conditions():
@@ -97,3 +104,99 @@ def test_bad_input():
         Path.from_waypoints([(0, 0, 0)])
     with pytest.raises(ValueError, match="distinct"):
         Path.from_poses([0, 1, 1], [0, 0, 0], [0, 0, 0])
+
+
+# ---------------------------------------------------------------------------------------------
+# Tabulation accuracy and the env's tracked projection (PathTable, PathTableBatch)
+
+
+def test_table_points_lie_on_the_quintics_at_uniform_arclength():
+    a, b = Waypoint(0.0, 0.0, 0.2, 0.05), Waypoint(12.0, 4.0, -0.4, -0.1)
+    path = Path.from_waypoints([a, b])
+    coeffs = quintic_segment(a, b)
+    u = np.linspace(0.0, 1.0, 400_001)
+    dense, d1, _ = _eval_quintic(coeffs, u)
+    # arclength of the dense curve at each parameter (trapezoid on 4e5 intervals, error ~1e-10 m)
+    speed = np.hypot(d1[:, 0], d1[:, 1])
+    s_dense = np.concatenate(([0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(u))))
+    assert path.length == pytest.approx(s_dense[-1], abs=1e-6)
+    x = np.interp(path.s, s_dense, dense[:, 0])
+    y = np.interp(path.s, s_dense, dense[:, 1])
+    assert np.max(np.hypot(path.x - x, path.y - y)) < 1e-5  # labels within 10 um of arclength
+    np.testing.assert_allclose(np.unwrap(path.psi), path.psi)  # continuous heading
+
+
+def _offset_track(path, offset, step=0.05):
+    """Points beside ``path`` at a smoothly varying lateral offset, every ``step`` m."""
+    s = np.arange(0.0, path.length, step)
+    x, y, psi, _ = path.at(s)
+    return s, x - offset(s) * np.sin(psi), y + offset(s) * np.cos(psi)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.8, -1.5])
+def test_tracked_projection_is_a_closest_point_of_the_polyline(offset):
+    path = Path.from_waypoints([(0, 0, 0, 0), (10, 5, 1.0, 0.0), (16, 14, 1.6, 0.0)])
+    table = PathTable(path)
+    s_true, xs, ys = _offset_track(path, lambda s: offset * np.cos(s / 3.0))
+    s = 0.0
+    for k in range(s_true.size):
+        s, cross, heading = table.track(xs[k], ys[k], s)
+        j = min(int(s / path.ds), path.x.size - 2)
+        t = s / path.ds - j
+        ex, ey = path.x[j + 1] - path.x[j], path.y[j + 1] - path.y[j]
+        qx, qy = path.x[j] + t * ex, path.y[j] + t * ey
+        dx, dy = xs[k] - qx, ys[k] - qy
+        if 1e-6 < t < 1.0 - 1e-6:  # an orthogonal foot point (else a vertex of the polyline)
+            assert abs(dx * ex + dy * ey) < 1e-12
+            # signed distance to the segment's line, positive to the left
+            assert cross == pytest.approx((ex * dy - ey * dx) / np.hypot(ex, ey), abs=1e-12)
+        assert heading == pytest.approx(path.at(s)[2], abs=1e-12)
+        # as close as the windowed closest-point search, up to the turn at a vertex (on a bend's
+        # inner side the polyline has two feet near a vertex; the tracked one may be either)
+        best = path.project(xs[k], ys[k], s_hint=s, window=1.0)
+        bx, by, _, _ = path.at(best.s)
+        turn = np.abs(path.kappa).max() * path.ds**2  # segment length x turn angle
+        assert math.hypot(dx, dy) - math.hypot(xs[k] - bx, ys[k] - by) < turn
+        assert s == pytest.approx(best.s, abs=path.ds)
+        assert s == pytest.approx(s_true[k], abs=2e-3)
+
+
+def test_tracked_projection_does_not_jump_branches():
+    path = Path.from_waypoints([(0, 0, 0), (10, 0, 0), (10, 3, math.pi), (0, 3, math.pi)])
+    table = PathTable(path)
+    s = 0.0
+    for x in np.arange(0.0, 5.0, 0.05):  # along the first branch, 1.7 m to its left
+        s, cross, _ = table.track(x, 1.7, s)
+    assert s == pytest.approx(x, abs=1e-9) and cross == pytest.approx(1.7)
+
+
+def test_batch_tables_repeat_the_scalar_operations_exactly():
+    rng = np.random.default_rng(4)
+    paths = [
+        Path.from_waypoints([(0, 0, 0), (12, 3, 0.4)]),
+        Path.from_waypoints([(0, 0, 0), (8, 0, 0.3), (14, 5, 1.2)]),
+        Path.from_waypoints([(5, 5, 2.0), (0, 9, 3.0)]),
+    ]
+    tables = [PathTable(p) for p in paths]
+    batch = PathTableBatch(3)
+    for i, p in enumerate(paths):
+        batch.set(i, p)
+    distances = np.arange(1.0, 9.0)
+    s = np.zeros(3)
+    for _ in range(200):
+        pts = [p.at(rng.uniform(0, p.length)) for p in paths]
+        x = np.array([q[0] for q in pts]) + rng.normal(0, 0.5, 3)
+        y = np.array([q[1] for q in pts]) + rng.normal(0, 0.5, 3)
+        psi = rng.uniform(-np.pi, np.pi, 3)
+        got = batch.track(x, y, s)
+        preview = batch.preview(x, y, np.cos(psi), np.sin(psi), got[0], distances)
+        for i, table in enumerate(tables):
+            want = table.track(x[i], y[i], s[i])
+            assert (got[0][i], got[1][i], got[2][i]) == want
+            single = table.preview(
+                x[i], y[i], math.cos(psi[i]), math.sin(psi[i]), want[0], distances.tolist()
+            )
+            assert preview[i].tolist() == single
+            reference = paths[i].preview(x[i], y[i], psi[i], want[0], distances)
+            np.testing.assert_allclose(preview[i], reference.reshape(-1), atol=1e-12)
+        s = got[0]

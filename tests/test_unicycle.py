@@ -70,3 +70,16 @@ def test_wrap_angle_interval():
     assert wrap_angle(math.pi) == pytest.approx(math.pi)
     assert wrap_angle(-math.pi) == pytest.approx(math.pi)
     assert isinstance(wrap_angle(0.5), float)
+
+
+def test_scalar_and_array_paths_agree_bit_for_bit():
+    """The batched env relies on it: floats take a math-only path, arrays numpy's."""
+    rng = np.random.default_rng(1)
+    a = np.concatenate([rng.uniform(-30, 30, 2000), [math.pi, -math.pi, 0.0, 3 * math.pi]])
+    np.testing.assert_array_equal([wrap_angle(float(v)) for v in a], wrap_angle(a))
+    x, y, psi = rng.normal(size=(3, 500))
+    v, r = rng.uniform(0, 2, 500), rng.uniform(-2, 2, 500)
+    r[:50] = rng.uniform(-1e-6, 1e-6, 50)  # the series branch
+    batch = arc_step_batch(x, y, psi, v, r, 0.05)
+    scalar = np.array([arc_step(*args, 0.05) for args in zip(x, y, psi, v, r)]).T
+    np.testing.assert_array_equal(batch, scalar)

@@ -1,7 +1,8 @@
 """vision_avoid_env: a Gymnasium benchmark of vision-only obstacle avoidance for a wheeled robot.
 
 Importing the package registers ``VisionAvoid-v0`` (procedural scenarios) and ``VisionAvoidPaper-v0``
-(the paper's Sec. IV scenario). Both accept nested config overrides through ``gym.make``.
+(the paper's Sec. IV scenario). Both accept nested config overrides through ``gym.make``;
+``gym.make_vec(id, num_envs=N)`` gives the natively batched :class:`VisionAvoidVectorEnv`.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -10,6 +11,7 @@ from .config import ConfigError, EnvConfig, load_config, make_config
 from .env import VisionAvoidEnv
 from .paths import Path, Projection, Waypoint
 from .scenarios import Scenario, paper_scenario, procedural_scenario
+from .vector_env import VisionAvoidVectorEnv
 
 __all__ = [
     "ConfigError",
@@ -18,6 +20,7 @@ __all__ = [
     "Projection",
     "Scenario",
     "VisionAvoidEnv",
+    "VisionAvoidVectorEnv",
     "Waypoint",
     "load_config",
     "make_config",
@@ -38,6 +41,7 @@ for _env_id, _overrides in ENV_IDS.items():
         register(
             id=_env_id,
             entry_point="vision_avoid_env.env:VisionAvoidEnv",
+            vector_entry_point="vision_avoid_env.vector_env:VisionAvoidVectorEnv",
             max_episode_steps=MAX_EPISODE_STEPS,
             kwargs=_overrides,
         )

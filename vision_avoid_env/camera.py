@@ -19,6 +19,14 @@ Pieces, each usable on its own:
   time without being told which obstacle is which.
 - :class:`Camera` wires them; :func:`frame_to_array` packs a frame into the ``(n_slots, 5)``
   observation with columns :data:`CAMERA_COLUMNS`.
+
+Randomness. A camera frame uses ``3 n`` uniform numbers (``n`` obstacles): two noise factors and one
+drop-out number per obstacle (a model that needs no number per frame ignores its row), whatever the
+models and whatever is visible. :class:`Camera` draws them in blocks of :data:`FRAMES_PER_DRAW` frames
+(:func:`draw_frame_uniforms`) and hands out one frame's ``(3, n)`` row at a time; the batched env
+(:mod:`vision_avoid_env.vector_env`) draws the same blocks from each sub-env's generator, so both give
+the same frames for the same seed. The numerics are shape-generic (obstacles on the first axis, any
+trailing axes, e.g. one per env), for the same reason.
 """
 
 from __future__ import annotations
@@ -30,7 +38,7 @@ from typing import Protocol
 import numpy as np
 from scipy.special import ndtri
 
-from vision_avoid_env.unicycle import wrap_angle
+from vision_avoid_env.unicycle import wrap_angle_in_place
 
 #: Reason codes, one per obstacle and frame (priority: out of range, out of FOV, occluded).
 VISIBLE = 0
@@ -50,6 +58,9 @@ CAMERA_COLUMNS = ("s", "alpha", "beta", "time_since_seen", "track_age")
 _TIME_SLACK = 1e-9
 #: Half the spacing of ``Generator.random`` outputs: shifts them to the open interval (0, 1).
 _HALF_ULP = 2.0**-54
+#: Frames of random numbers drawn at once (see the module docstring).
+FRAMES_PER_DRAW = 256
+_TWO_PI = 2.0 * math.pi
 
 
 def true_angles(x: float, y: float, psi: float, centres, radii, geometry: str = "paper"):
@@ -74,16 +85,25 @@ def true_angles(x: float, y: float, psi: float, centres, radii, geometry: str = 
         Subtended angle in [0, pi], bearing ``beta = wrap(psi - lambda)`` in (-pi, pi] (an obstacle
         on the robot's left has ``beta < 0``), and centre distance ``z = |P - p|``.
     """
-    zx = centres[:, 0] - x
-    zy = centres[:, 1] - y
+    return los_angles(centres[:, 0] - x, centres[:, 1] - y, psi, radii, geometry)
+
+
+def los_angles(zx, zy, psi, radii, geometry: str = "paper"):
+    """:func:`true_angles` from the relative vectors ``z = P - p`` (m), Eq. (14).
+
+    Shape-generic: ``zx``, ``zy`` and ``radii`` share a shape, ``psi`` broadcasts against them (one
+    heading per env for arrays of shape (n, n_envs)). Returns ``alpha, beta, z`` of that shape.
+    """
     z = np.hypot(zx, zy)
-    beta = wrap_angle(psi - np.arctan2(zy, zx))
+    beta = np.subtract(psi, np.arctan2(zy, zx))
+    wrap_angle_in_place(beta)
     if geometry == "paper":
-        alpha = 2.0 * np.arctan2(radii, z)
+        alpha = np.arctan2(radii, z)
     elif geometry == "circle":
-        alpha = 2.0 * np.arcsin(radii / np.maximum(z, radii))
+        alpha = np.arcsin(radii / np.maximum(z, radii))
     else:
         raise ValueError(f"unknown camera geometry {geometry!r}; expected one of {GEOMETRIES}")
+    alpha += alpha  # 2 atan(L / z) or 2 asin(L / z), doubled exactly
     return alpha, beta, z
 
 
@@ -132,6 +152,105 @@ def natural_visibility(beta, z, radii, sensor_range: float, fov: float, occlusio
     return reason == VISIBLE, reason
 
 
+def visibility(zx, zy, z, beta, radii, sensor_range: float, fov: float, occlusion: bool):
+    """:func:`natural_visibility` from the relative vectors ``z = P - p``: the form the camera uses.
+
+    Same rule and reason codes; occlusion compares ``cos(lambda_j - lambda_k) = z_j . z_k / (z_j z_k)``
+    with ``cos(asin(L_k / z_k))`` without trigonometry (equal to the bearing form up to rounding).
+    Arrays of shape (n,) or (n, n_envs) (obstacles first); with several envs the occlusion test runs
+    only on the envs that have two candidates or more. Returns ``visible, reason, count``, the
+    last the number of visible obstacles (per env for 2-D input).
+    """
+    in_range = z <= sensor_range
+    reason = (z > sensor_range).view(np.int8)  # OUT_OF_RANGE = 1 where out of range, else 0
+    if fov >= 2.0 * math.pi:
+        candidate = in_range
+    else:
+        in_fov = np.abs(beta) <= 0.5 * fov
+        candidate = in_range & in_fov
+        reason[in_range & ~in_fov] = OUT_OF_FOV
+    if candidate.ndim == 1:
+        count = np.count_nonzero(candidate)
+        if not occlusion or count < 2:
+            return candidate, reason, count
+        occluded = occluded_by_nearer(zx, zy, z, radii, candidate)
+        reason[occluded] = OCCLUDED
+        candidate = candidate & ~occluded
+        return candidate, reason, np.count_nonzero(candidate)
+    count = np.count_nonzero(candidate, axis=0)
+    envs = np.flatnonzero(count > 1) if occlusion else ()
+    if not len(envs):
+        return candidate, reason, count
+    occluded = np.zeros_like(candidate)
+    occluded[:, envs] = occluded_by_nearer(*(a[:, envs] for a in (zx, zy, z, radii, candidate)))
+    reason[occluded] = OCCLUDED
+    candidate = candidate & ~occluded
+    return candidate, reason, np.count_nonzero(candidate, axis=0)
+
+
+def occluded_by_nearer(zx, zy, z, radii, candidate):
+    """Which candidates a nearer candidate hides (the occlusion rule of :func:`natural_visibility`).
+
+    ``j`` is hidden by ``k`` when ``z_k < z_j`` and ``z_j . z_k > z_j z_k sqrt(1 - (L_k / z_k)^2)``
+    (the centre direction of ``j`` within the circle half-angle ``asin(L_k / z_k)`` of ``k``).
+    Arrays of shape (n, ...) (obstacles first); returns bool of that shape.
+    """
+    ratio = radii / np.maximum(z, radii)
+    reach = np.sqrt(1.0 - ratio * ratio) * z  # z_k cos(asin(L_k / z_k)), one per occluder k
+    # Entry [j, k] asks "does k cover j".
+    dot = zx[:, None] * zx[None] + zy[:, None] * zy[None]
+    covers = dot > z[:, None] * reach[None]
+    covers &= z[None] < z[:, None]
+    covers &= candidate[None]
+    return candidate & covers.any(axis=1)
+
+
+def noise_factors(u: np.ndarray, model: str, level: float) -> np.ndarray:
+    """Turn uniforms ``u`` on [0, 1) into multiplicative noise factors ``1 + e``, in place.
+
+    ``"uniform"``: ``1 + level (2 (u + h) - 1)`` (``h`` half the spacing of the uniforms, so the
+    factor is symmetric about 1 on an open interval); ``"gaussian"``: ``1 + level ndtri(u + h)``;
+    ``"none"``: ``u`` is left as is (the caller skips the noise). Returns ``u``.
+    """
+    if model == "uniform":  # 1 + level (2 (u + h) - 1), in two in-place operations
+        u *= 2.0 * level
+        u += 1.0 - level + 2.0 * level * _HALF_ULP
+    elif model == "gaussian":
+        u += _HALF_ULP
+        ndtri(u, out=u)
+        u *= level
+        u += 1.0
+    elif model != "none":
+        raise ValueError(f"unknown noise model {model!r}; expected one of {NOISE_MODELS}")
+    return u
+
+
+def measure(alpha, beta, alpha_factor, beta_factor, out=None):
+    """Noisy angles ``alpha (1 + e_a)`` clipped to [0, pi] and ``beta (1 + e_b)`` wrapped.
+
+    Returns ``(alpha_m, beta_m)``, written into the rows of ``out`` (shape (2, ...)) when given.
+    """
+    if out is None:
+        out = np.empty((2, *np.shape(alpha)))
+    alpha_m, beta_m = out
+    np.multiply(alpha, alpha_factor, out=alpha_m)
+    np.minimum(alpha_m, math.pi, out=alpha_m)
+    np.maximum(alpha_m, 0.0, out=alpha_m)
+    wrap_angle_in_place(np.multiply(beta, beta_factor, out=beta_m))
+    return alpha_m, beta_m
+
+
+def draw_frame_uniforms(rng: np.random.Generator, n: int, noise_model: str, level: float):
+    """The random numbers of :data:`FRAMES_PER_DRAW` frames with ``n`` obstacles, shape (K, 3, n).
+
+    Row 0 and 1 of each frame are the noise factors of alpha and beta (:func:`noise_factors`), row
+    2 the uniforms of the drop-out model. Draws ``3 n K`` numbers from ``rng`` in one call.
+    """
+    block = rng.random((FRAMES_PER_DRAW, 3, n))
+    noise_factors(block[:, :2], noise_model, level)
+    return block
+
+
 def apply_noise(alpha, beta, rng: np.random.Generator, model: str, level: float):
     """Measured angles: multiplicative noise (Sec. IV), then ``alpha`` clipped and ``beta`` wrapped.
 
@@ -141,12 +260,11 @@ def apply_noise(alpha, beta, rng: np.random.Generator, model: str, level: float)
         True subtended angle and bearing (rad).
     rng : numpy.random.Generator
         Source of the noise. Every model, ``"none"`` included, draws exactly ``2 n`` uniform numbers
-        in one call (row 0 for alpha, row 1 for beta), so the random stream that follows (the
-        drop-out model) is the same whichever noise model is chosen.
+        in one call (row 0 for alpha, row 1 for beta).
     model : {"none", "uniform", "gaussian"}
         ``"uniform"``: ``m (1 + U(-level, level))`` (Sec. IV's "1% uniform" is ``level = 0.01``);
         ``"gaussian"``: ``m (1 + N(0, level^2))`` (standard deviation ``level``), independently for
-        alpha and beta.
+        alpha and beta. See :func:`noise_factors`.
     level : float
         Relative noise level (dimensionless).
 
@@ -155,24 +273,10 @@ def apply_noise(alpha, beta, rng: np.random.Generator, model: str, level: float)
     alpha_m, beta_m : ndarray, shape (n,)
         ``alpha_m`` clipped to [0, pi], ``beta_m`` wrapped to (-pi, pi].
     """
-    # Uniforms on [0, 1) shifted by half their spacing: open interval (0, 1), symmetric about 1/2.
-    factor = rng.random((2, alpha.shape[0]))
-    if model == "uniform":  # 1 + level (2 (u + h) - 1), in two in-place operations
-        factor *= 2.0 * level
-        factor += 1.0 - level + 2.0 * level * _HALF_ULP
-    elif model == "gaussian":
-        factor += _HALF_ULP
-        factor = ndtri(factor)
-        factor *= level
-        factor += 1.0
-    elif model == "none":
+    factor = noise_factors(rng.random((2, alpha.shape[0])), model, level)
+    if model == "none":
         return alpha.copy(), beta.copy()
-    else:
-        raise ValueError(f"unknown noise model {model!r}; expected one of {NOISE_MODELS}")
-    alpha_m = alpha * factor[0]
-    np.minimum(alpha_m, math.pi, out=alpha_m)
-    np.maximum(alpha_m, 0.0, out=alpha_m)
-    return alpha_m, wrap_angle(beta * factor[1])
+    return measure(alpha, beta, factor[0], factor[1])
 
 
 class DropoutModel(Protocol):
@@ -185,6 +289,21 @@ class DropoutModel(Protocol):
 
     def step(self, rng: np.random.Generator) -> np.ndarray:
         """Advance one frame; return ``lost``, bool of shape (n,)."""
+
+    def advance(self, u: np.ndarray) -> np.ndarray:
+        """Advance one frame using the frame's ``n`` uniforms ``u``; return ``lost`` (not to be
+        written to)."""
+
+
+def periodic_phase(offset, frame, frames_per_period: int):
+    """:class:`PeriodicDropout`'s phase ``(frame + offset) mod P`` (integers): lost while ``< m``."""
+    return (offset + frame) % frames_per_period
+
+
+def markov_step(lost, u, p_recover: float, p_lose: float):
+    """:class:`MarkovDropout`'s transition: a lost target recovers when ``u < p_recover``, a tracked
+    one is lost when ``u < p_lose``; returns the new ``lost`` state."""
+    return np.where(lost, u >= p_recover, u < p_lose)
 
 
 def _check_dt(dt: float) -> float:
@@ -214,6 +333,10 @@ class NoDropout:
         """Return ``lost``: all False."""
         return np.zeros(self._n, dtype=bool)
 
+    def advance(self, u: np.ndarray) -> np.ndarray:
+        """Return ``lost``: all False (ignores ``u``)."""
+        return np.zeros(self._n, dtype=bool)
+
 
 class PeriodicDropout:
     """Target lost for a fixed fraction of every period (Sec. IV: 10% of every 2 s interval).
@@ -234,17 +357,30 @@ class PeriodicDropout:
         _check_probability("fraction", fraction)
         self.frames_per_period = round(period / self.dt)
         self.lost_frames_per_period = round(fraction * self.frames_per_period)
-        self._offset = np.zeros(0, dtype=np.int64)
-        self._k = 0
+        self.reset(np.random.default_rng(0), 0)
 
     def reset(self, rng: np.random.Generator, n: int) -> None:
         """Draw the phase of each of ``n`` obstacles (``n`` integers)."""
         self._offset = rng.integers(0, self.frames_per_period, size=n)
         self._k = 0
+        # One period of the pattern, row k = frame k (read-only: advance() returns its rows).
+        frames = np.arange(self.frames_per_period)[:, None]
+        phase = periodic_phase(self._offset, frames, self.frames_per_period)
+        self._pattern = phase < self.lost_frames_per_period
+        self._pattern.setflags(write=False)
+
+    @property
+    def offset(self) -> np.ndarray:
+        """Phase of each obstacle in frames, ``k_i`` (copy)."""
+        return self._offset.copy()
 
     def step(self, rng: np.random.Generator) -> np.ndarray:
         """Return ``lost`` for the current frame and advance (draws nothing)."""
-        lost = (self._offset + self._k) % self.frames_per_period < self.lost_frames_per_period
+        return self.advance(None).copy()
+
+    def advance(self, u: np.ndarray | None) -> np.ndarray:
+        """Return ``lost`` for the current frame (read-only) and advance (ignores ``u``)."""
+        lost = self._pattern[self._k]
         self._k = (self._k + 1) % self.frames_per_period
         return lost
 
@@ -263,7 +399,11 @@ class BernoulliDropout:
 
     def step(self, rng: np.random.Generator) -> np.ndarray:
         """Return ``lost`` (draws ``n`` uniforms)."""
-        return rng.random(self._n) < self.p
+        return self.advance(rng.random(self._n))
+
+    def advance(self, u: np.ndarray) -> np.ndarray:
+        """Return ``lost = u < p`` for the frame's ``n`` uniforms ``u``."""
+        return u < self.p
 
 
 class MarkovDropout:
@@ -296,11 +436,20 @@ class MarkovDropout:
         """Draw each of ``n`` chains' state from the stationary distribution (``n`` uniforms)."""
         self._lost = rng.random(n) < self.loss_fraction
 
+    @property
+    def lost(self) -> np.ndarray:
+        """Current state of each chain (copy)."""
+        return self._lost.copy()
+
     def step(self, rng: np.random.Generator) -> np.ndarray:
         """Advance every chain one frame and return the new ``lost`` state (``n`` uniforms)."""
-        u = rng.random(self._lost.shape[0])
-        self._lost = np.where(self._lost, u >= self.p_recover, u < self.p_lose)
-        return self._lost.copy()
+        return self.advance(rng.random(self._lost.shape[0])).copy()
+
+    def advance(self, u: np.ndarray) -> np.ndarray:
+        """Advance every chain with the frame's ``n`` uniforms ``u``; return the state (read-only
+        use)."""
+        self._lost = markov_step(self._lost, u, self.p_recover, self.p_lose)
+        return self._lost
 
 
 _DROPOUTS = {
@@ -336,9 +485,11 @@ class TrackSlots:
     all slots are busy a newly detected obstacle is not tracked (lower obstacle index first); it is
     bound on a later frame where it is detected and a slot is free.
 
-    Per slot it keeps ``time_since_seen`` (s; 0 on a frame where its obstacle is detected, growing
-    by ``dt`` otherwise, ``max_time_since_seen`` for a free slot, always clipped to that cap) and
-    ``track_age`` (s since the slot was bound; 0 on the binding frame and for free slots).
+    Per slot it reports ``time_since_seen`` (s; 0 on a frame where its obstacle is detected, the
+    time since the last detection otherwise, ``max_time_since_seen`` for a free slot, always clipped
+    to that cap) and ``track_age`` (s since the slot was bound; 0 on the binding frame and for free
+    slots). Times are differences of the clock ``now`` (the sum of the frame periods since reset)
+    and the time each slot's obstacle was last detected or bound.
     """
 
     def __init__(self, n_slots: int, timeout: float, max_time_since_seen: float = 10.0):
@@ -354,65 +505,88 @@ class TrackSlots:
         self.max_time_since_seen = float(max_time_since_seen)
         # 1 ns of slack: a sum of k frames of dt that equals the timeout in exact arithmetic
         # (20 x 0.05 s = 1.0000000000000002 s) must not release the slot a frame early.
-        self._release_after = self.timeout + _TIME_SLACK
+        self.release_after = self.timeout + _TIME_SLACK
         self.reset(0)
 
     def reset(self, n_obstacles: int) -> None:
         """Free every slot for an episode with ``n_obstacles`` obstacles."""
-        self._slot_obstacle = np.full(self.n_slots, -1, dtype=np.intp)
-        self._obstacle_slot = np.full(n_obstacles, -1, dtype=np.intp)
-        # One extra False entry: indexing with a free slot's -1 reads "not detected".
-        self._detected = np.zeros(n_obstacles + 1, dtype=bool)
-        self._time_since_seen = np.full(self.n_slots, self.max_time_since_seen)
-        self._track_age = np.zeros(self.n_slots)
+        # Python lists: a frame touches a handful of slots, where numpy calls would cost more.
+        self._now = 0.0
+        self._n_obstacles = n_obstacles
+        self._slot_obstacle = [-1] * self.n_slots
+        self._obstacle_slot = [-1] * n_obstacles
+        self._last_seen = [0.0] * self.n_slots
+        self._bound_at = [0.0] * self.n_slots
+        self._n_bound = 0
+        self._all_free = np.full(self.n_slots, -1, dtype=np.intp)
 
     @property
     def time_since_seen(self) -> np.ndarray:
-        """Seconds since each slot's obstacle was last detected (cap for free slots), copy."""
-        return self._time_since_seen.copy()
+        """Seconds since each slot's obstacle was last detected (cap for free slots), fresh array."""
+        return self.times()[0]
 
     @property
     def track_age(self) -> np.ndarray:
-        """Seconds since each slot was bound (0 for free slots), copy."""
-        return self._track_age.copy()
+        """Seconds since each slot was bound (0 for free slots), fresh array."""
+        return self.times()[1]
 
-    def update(self, detected: np.ndarray, dt: float) -> np.ndarray:
+    @property
+    def n_bound(self) -> int:
+        """Number of slots bound to an obstacle."""
+        return self._n_bound
+
+    def slot_times(self, slot: int) -> tuple[float, float]:
+        """``(time_since_seen, track_age)`` of one slot (s)."""
+        if self._slot_obstacle[slot] < 0:
+            return self.max_time_since_seen, 0.0
+        since = self._now - self._last_seen[slot]
+        if since > self.max_time_since_seen:
+            since = self.max_time_since_seen
+        return since, self._now - self._bound_at[slot]
+
+    def times(self) -> np.ndarray:
+        """``time_since_seen`` and ``track_age`` as the rows of a fresh (2, n_slots) array."""
+        return np.array([self.slot_times(j) for j in range(self.n_slots)]).T.copy()
+
+    def update(self, detected: np.ndarray, dt: float, n_detected: int | None = None) -> np.ndarray:
         """Advance one frame of ``dt`` seconds given ``detected`` (bool per obstacle).
+
+        ``n_detected`` (the number of True entries, when the caller knows it) saves a count.
 
         Returns
         -------
         slot_obstacle : ndarray of int, shape (n_slots,)
             Obstacle index bound to each slot, -1 for a free slot.
         """
-        n = self._obstacle_slot.shape[0]
-        if detected.shape != (n,):
-            raise ValueError(f"detected must have shape ({n},), got {detected.shape}")
-        self._detected[:n] = detected
-        obs = self._slot_obstacle
-        free = obs < 0
-        tss = self._time_since_seen
-        tss += dt
-        tss[self._detected[obs]] = 0.0
-        np.minimum(tss, self.max_time_since_seen, out=tss)
-        age = self._track_age
-        age += dt
-        age[free] = 0.0
-        expired = tss > self._release_after
-        expired &= ~free
-        if expired.any():
-            self._obstacle_slot[obs[expired]] = -1
-            obs[expired] = -1
-            tss[expired] = self.max_time_since_seen
-            age[expired] = 0.0
-        new = detected & (self._obstacle_slot < 0)
-        if new.any():
-            # zip stops at the shorter list: obstacles beyond the free slots stay untracked.
-            for obstacle, slot in zip(np.flatnonzero(new), np.flatnonzero(obs < 0), strict=False):
-                obs[slot] = obstacle
-                self._obstacle_slot[obstacle] = slot
-                tss[slot] = 0.0
-                age[slot] = 0.0
-        return obs.copy()
+        if detected.shape != (self._n_obstacles,):
+            raise ValueError(
+                f"detected must have shape ({self._n_obstacles},), got {detected.shape}"
+            )
+        self._now += dt
+        if n_detected is None:
+            n_detected = np.count_nonzero(detected)
+        if not (n_detected or self._n_bound):
+            return self._all_free.copy()
+        now, obs = self._now, self._slot_obstacle
+        seen = detected.tolist()
+        for slot, obstacle in enumerate(obs):
+            if obstacle < 0:
+                continue
+            if seen[obstacle]:
+                self._last_seen[slot] = now
+            elif now - self._last_seen[slot] > self.release_after:
+                obs[slot] = self._obstacle_slot[obstacle] = -1
+                self._n_bound -= 1
+        if n_detected and self._n_bound < self.n_slots:
+            for obstacle, is_seen in enumerate(seen):
+                if is_seen and self._obstacle_slot[obstacle] < 0:
+                    if self._n_bound == self.n_slots:
+                        break  # no free slot: the remaining obstacles stay untracked
+                    slot = obs.index(-1)  # the lowest free slot
+                    obs[slot], self._obstacle_slot[obstacle] = obstacle, slot
+                    self._last_seen[slot] = self._bound_at[slot] = now
+                    self._n_bound += 1
+        return np.array(obs, dtype=np.intp)
 
 
 @dataclass(slots=True)
@@ -432,6 +606,8 @@ class CameraFrame:
     reason : int8 per obstacle: :data:`VISIBLE`, :data:`OUT_OF_RANGE`, :data:`OUT_OF_FOV`,
         :data:`OCCLUDED` or :data:`DROPPED`.
     detected : bool per obstacle: naturally visible and not dropped.
+    per_slot : (n_slots, 5) float64 whose columns are :data:`CAMERA_COLUMNS` (the per-slot
+        attributes above are views of its columns).
     """
 
     s: np.ndarray
@@ -445,6 +621,7 @@ class CameraFrame:
     z_true: np.ndarray
     reason: np.ndarray
     detected: np.ndarray
+    per_slot: np.ndarray
 
 
 def frame_to_array(frame: CameraFrame) -> np.ndarray:
@@ -452,22 +629,17 @@ def frame_to_array(frame: CameraFrame) -> np.ndarray:
 
     Columns are :data:`CAMERA_COLUMNS`: ``[s, alpha, beta, time_since_seen, track_age]``.
     """
-    out = np.empty((frame.s.shape[0], 5), dtype=np.float32)
-    out[:, 0] = frame.s
-    out[:, 1] = frame.alpha
-    out[:, 2] = frame.beta
-    out[:, 3] = frame.time_since_seen
-    out[:, 4] = frame.track_age
-    return out
+    return frame.per_slot.astype(np.float32)
 
 
 class Camera:
     """Monocular camera sensor: Eq. (14) angles, visibility, noise, drop-outs (Eq. 33), track slots.
 
     Each :meth:`frame` computes the true angles of every obstacle, decides natural visibility
-    (range, field of view, occlusion), draws the noise for every obstacle (``2 n`` numbers, visible
-    or not) and steps the drop-out model (always), so a seed gives the same frames whatever the
-    robot sees. The frame period is the drop-out model's ``dt``.
+    (range, field of view, occlusion), takes the frame's ``3 n`` random numbers (noise for every
+    obstacle, visible or not, and the drop-out model's; drawn in blocks, see the module docstring)
+    and steps the drop-out model (always), so a seed gives the same frames whatever the robot sees.
+    The frame period is the drop-out model's ``dt``.
 
     Parameters
     ----------
@@ -527,6 +699,9 @@ class Camera:
         self.noise_level = float(noise_level)
         self.slots = TrackSlots(n_slots, track_timeout, max_time_since_seen)
         self.n_slots = self.slots.n_slots
+        # Per-slot table of a frame with no slot bound: s = alpha = beta = 0, capped times, age 0.
+        self._idle = np.zeros((self.n_slots, 5))
+        self._idle[:, 3] = self.slots.max_time_since_seen
         self.reset(np.random.default_rng(0), np.zeros((0, 2)), np.zeros(0))
 
     def reset(self, rng: np.random.Generator, centres, radii) -> None:
@@ -542,42 +717,77 @@ class Camera:
         if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii)) and np.all(radii > 0)):
             raise ValueError("obstacle centres must be finite and radii positive and finite")
         n = radii.shape[0]
-        self._centres = centres
+        self._cx, self._cy = centres[:, 0].copy(), centres[:, 1].copy()
         self._radii = radii
-        # Row 0 detected, row 1 alpha_m, row 2 beta_m; the extra last column stays 0 so that a
-        # free slot (obstacle -1) gathers s = alpha = beta = 0.
-        self._gather = np.zeros((3, n + 1))
+        self._block = np.zeros((0, 3, n))  # empty: the first frame draws a block
+        self._row = 0
         self.dropout.reset(rng, n)
         self.slots.reset(n)
 
+    def _slot_rows(self, detected, alpha, beta, u) -> list[float]:
+        """Per-slot table, flattened: ``[s, alpha_m, beta_m, time_since_seen, track_age]`` each.
+
+        Plain floats for the few slots (the same IEEE operations as :func:`measure`: Python's ``%``
+        on floats is ``numpy.mod``); ``s = alpha_m = beta_m = 0`` unless the slot's obstacle is
+        detected.
+        """
+        slots = self.slots
+        seen, a, b = detected.tolist(), alpha.tolist(), beta.tolist()
+        noisy = self.noise_model != "none"
+        if noisy:
+            fa, fb = u[0].tolist(), u[1].tolist()
+        rows = []
+        for slot, obstacle in enumerate(slots._slot_obstacle):
+            since, age = slots.slot_times(slot)
+            if obstacle < 0 or not seen[obstacle]:
+                rows += (0.0, 0.0, 0.0, since, age)
+                continue
+            alpha_m, beta_m = a[obstacle], b[obstacle]
+            if noisy:
+                alpha_m = max(min(alpha_m * fa[obstacle], math.pi), 0.0)
+                beta_m = math.pi - (math.pi - beta_m * fb[obstacle]) % _TWO_PI
+            rows += (1.0, alpha_m, beta_m, since, age)
+        return rows
+
     def frame(self, x: float, y: float, psi: float, rng: np.random.Generator) -> CameraFrame:
         """Take one frame from robot pose ``(x, y, psi)``; advances drop-outs and track slots."""
-        alpha, beta, z = true_angles(x, y, psi, self._centres, self._radii, self.geometry)
-        visible, reason = natural_visibility(
-            beta, z, self._radii, self.sensor_range, self.fov, self.occlusion
+        zx, zy = self._cx - x, self._cy - y
+        radii = self._radii
+        alpha, beta, z = los_angles(zx, zy, psi, radii, self.geometry)
+        detected, reason, n_detected = visibility(
+            zx, zy, z, beta, radii, self.sensor_range, self.fov, self.occlusion
         )
-        alpha_m, beta_m = apply_noise(alpha, beta, rng, self.noise_model, self.noise_level)
-        dropped = visible & self.dropout.step(rng)
-        detected = visible ^ dropped
-        reason[dropped] = DROPPED
-        slot_obstacle = self.slots.update(detected, self.dt)
-        n = alpha.shape[0]
-        gather = self._gather
-        gather[0, :n] = detected
-        gather[1, :n] = alpha_m
-        gather[2, :n] = beta_m
-        gather[1:, :n] *= gather[0, :n]
-        per_slot = gather[:, slot_obstacle]
+        if self._row == self._block.shape[0]:  # this frame's (3, n) numbers: next block?
+            self._block = draw_frame_uniforms(
+                rng, radii.shape[0], self.noise_model, self.noise_level
+            )
+            self._row = 0
+        u = self._block[self._row]
+        self._row += 1
+        lost = self.dropout.advance(u[2])
+        if n_detected:
+            dropped = detected & lost
+            n_dropped = np.count_nonzero(dropped)
+            if n_dropped:
+                detected ^= dropped
+                reason[dropped] = DROPPED
+                n_detected -= n_dropped
+        slot_obstacle = self.slots.update(detected, self.dt, n_detected)
+        if self.slots.n_bound:
+            per_slot = np.array(self._slot_rows(detected, alpha, beta, u)).reshape(-1, 5)
+        else:
+            per_slot = self._idle.copy()
         return CameraFrame(
-            s=per_slot[0],
-            alpha=per_slot[1],
-            beta=per_slot[2],
-            time_since_seen=self.slots.time_since_seen,
-            track_age=self.slots.track_age,
+            s=per_slot[:, 0],
+            alpha=per_slot[:, 1],
+            beta=per_slot[:, 2],
+            time_since_seen=per_slot[:, 3],
+            track_age=per_slot[:, 4],
             slot_obstacle=slot_obstacle,
             alpha_true=alpha,
             beta_true=beta,
             z_true=z,
             reason=reason,
             detected=detected,
+            per_slot=per_slot,
         )

@@ -328,6 +328,10 @@ def _check_consistency(cfg: EnvConfig) -> None:
     """Cross-field rules: the relations a single range cannot express."""
     rules = [
         (cfg.robot.v_min < cfg.robot.v_max, "robot.v_min must be below robot.v_max"),
+        (
+            cfg.robot.v_min <= cfg.robot.nominal_speed <= cfg.robot.v_max,
+            "robot.nominal_speed must lie between robot.v_min and robot.v_max",
+        ),
         (cfg.task.l_min <= cfg.task.l_max, "task.l_min must not exceed task.l_max"),
         (
             cfg.scenario.radius_min <= cfg.scenario.radius_max,
@@ -350,6 +354,18 @@ def _check_consistency(cfg: EnvConfig) -> None:
             "camera.dropout.period must be at least one time step dt",
         ),
     ]
+    drop = cfg.camera.dropout
+    if drop.kind == "markov":
+        p_recover = cfg.dt / drop.mean_burst
+        p_lose = drop.loss_fraction / max(1.0 - drop.loss_fraction, 1e-12) * p_recover
+        rules.append(
+            (
+                p_recover <= 1.0 and p_lose <= 1.0,
+                f"camera.dropout: loss_fraction {drop.loss_fraction} with mean_burst {drop.mean_burst} s "
+                f"needs a loss probability of {p_lose:.3g} per frame (> 1): lower loss_fraction or raise "
+                "mean_burst",
+            )
+        )
     for ok, message in rules:
         if not ok:
             raise ConfigError(message)

@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from .camera import Camera, make_dropout
 from .config import EnvConfig, make_config
-from .paths import Path, Waypoint
+from .paths import Path, PathTable, Waypoint
 from .scenarios import Scenario, paper_scenario, procedural_scenario
 from .unicycle import arc_step, wrap_angle
 
@@ -63,7 +63,10 @@ class VisionAvoidEnv(gym.Env):
     * ``path`` ``(3 + 2 K,)``: ``[cross_track, heading_error, progress, x_1, y_1, ..., x_K, y_K]``:
       signed cross-track error (m, positive left of the path), heading error ``psi - psi_P`` (rad),
       progress ``s / length``, and ``K`` path points ahead (every ``preview_spacing`` m of arclength
-      from the closest point) in the robot frame (m).
+      from the closest point) in the robot frame (m). The closest point ``s`` is found globally at
+      reset, then tracked: each step it is the robot's projection onto the path near the previous
+      one (:meth:`~vision_avoid_env.paths.PathTable.track`), so it never jumps to another branch of a
+      winding path.
 
     Nothing in it reveals obstacle range, position or size.
 
@@ -95,7 +98,13 @@ class VisionAvoidEnv(gym.Env):
     puts the prescribed :class:`~vision_avoid_env.paths.Path` in ``info["path"]``.
     ``info["privileged"]`` holds ground truth for evaluation and privileged (oracle) agents only:
     obstacle ``centres``, ``radii``, ``danger_radii``, the camera truth before noise per obstacle
-    (``alpha``, ``beta``, ``range``, ``reason``) and ``slot_obstacle`` (which obstacle each slot tracks).
+    (``alpha``, ``beta``, ``range``, ``reason``), ``slot_obstacle`` (which obstacle each slot tracks)
+    and the true ``pose``.
+
+    Randomness: scenarios at reset, then the camera's noise and drop-outs, all from ``np_random``
+    (the camera draws its numbers in blocks of frames, see :mod:`vision_avoid_env.camera`): the same
+    seed and actions give bit-identical episodes. :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`
+    steps many of these envs as arrays and reproduces them exactly.
 
     ## Arguments
 
@@ -123,6 +132,10 @@ class VisionAvoidEnv(gym.Env):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": max(1, round(1.0 / cfg.dt))}
         self.dt = cfg.dt
+        # Per-step constants as plain attributes (the step reads them without attribute chains).
+        self._robot_radius, self._safety = cfg.robot.radius, cfg.task.safety_distance
+        self._goal_tol2, self._corridor = cfg.task.goal_tolerance**2, cfg.task.corridor
+        self._weights = cfg.reward
         self._v_mid = 0.5 * (cfg.robot.v_max + cfg.robot.v_min)
         self._v_half = 0.5 * (cfg.robot.v_max - cfg.robot.v_min)
         self._r_max = cfg.robot.r_max
@@ -140,8 +153,8 @@ class VisionAvoidEnv(gym.Env):
             max_time_since_seen=cam.max_time_since_seen,
         )
         k = cfg.observation.preview_points
-        self._preview_distances = cfg.observation.preview_spacing * np.arange(1, k + 1)
-        preview_bound = 2.0 * cfg.task.corridor + float(self._preview_distances[-1]) + 1.0
+        self._preview_distances = (cfg.observation.preview_spacing * np.arange(1, k + 1)).tolist()
+        preview_bound = 2.0 * cfg.task.corridor + self._preview_distances[-1] + 1.0
         cap = cam.max_time_since_seen
         cam_low = np.tile(np.array([0.0, 0.0, -math.pi, 0.0, 0.0], dtype=np.float32), cam.n_slots)
         cam_high = np.tile(
@@ -163,10 +176,13 @@ class VisionAvoidEnv(gym.Env):
             }
         )
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self._bounds = {
-            key: (box.low, box.high) for key, box in self.observation_space.spaces.items()
-        }
+        boxes = self.observation_space.spaces.values()
+        self._obs_low = np.concatenate([box.low for box in boxes])
+        self._obs_high = np.concatenate([box.high for box in boxes])
+        self._obs_size = self._obs_low.size
+        self._obs_split = np.cumsum([box.shape[0] for box in boxes])[:-1].tolist()
         self.scenario: Scenario | None = None
+        self._paper: Scenario | None = None
         self._renderer = None
 
     # ------------------------------------------------------------------ episode
@@ -183,109 +199,115 @@ class VisionAvoidEnv(gym.Env):
         self.scenario = self._scenario_from(options.get("scenario"))
         self.scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
         path = self.scenario.path
-        self._path = path
-        self._centres = np.asarray(self.scenario.centres, dtype=float)
-        self._radii = np.asarray(self.scenario.radii, dtype=float)
-        self._danger = self._radii + cfg.task.safety_distance
-        self._contact = self._radii + cfg.robot.radius
+        self._path, self._table = path, PathTable(path)
+        self._centres = _read_only(self.scenario.centres)
+        self._radii = _read_only(self.scenario.radii)
+        self._danger = _read_only(self._radii + cfg.task.safety_distance)
+        self._goal = (path.x.item(-1), path.y.item(-1))
         start = options.get("start_pose")
         if start is None:
-            self._x, self._y, self._psi = float(path.x[0]), float(path.y[0]), float(path.psi[0])
-        else:
-            self._x, self._y, self._psi = (float(v) for v in start)
+            start = (path.x.item(0), path.y.item(0), path.psi.item(0))
+        self._x, self._y, self._psi = (float(v) for v in start)
         self._v = self._r = 0.0
         self._t = 0.0
         self._steps = 0
-        self._proj = path.project(self._x, self._y)
-        self._s = self._proj.s
+        proj = path.project(self._x, self._y)
+        self._s, self._cross, self._heading = proj.s, proj.cross_track, proj.heading
         self._time_limit = cfg.task.time_limit_factor * path.length / cfg.robot.nominal_speed
         self.camera.reset(self.np_random, self._centres, self._radii)
         self._frame = self.camera.frame(self._x, self._y, self._psi, self.np_random)
         self._trail = [(self._x, self._y)]
-        obs, info = self._observe(), self._info(rewards=dict.fromkeys(_REWARD_TERMS, 0.0))
+        info = self._info(dict.fromkeys(_REWARD_TERMS, 0.0), self._clearance(), False, False)
         info["path"] = path
         info["scenario"] = self.scenario.name
         info["oversize"] = self.scenario.oversize
         if self.render_mode == "human":
             self.render()
-        return obs, info
+        return self._observe(), info
 
     def step(self, action):
         """Advance one step ``dt`` with the (normalised) action held over it."""
         if self.scenario is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=float).reshape(-1)
-        if a.shape != (2,):
-            raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite, got {a.tolist()}")
-        a0 = min(max(float(a[0]), -1.0), 1.0)
-        a1 = min(max(float(a[1]), -1.0), 1.0)
-        cfg = self.config
-        self._v = self._v_mid + a0 * self._v_half
-        self._r = a1 * self._r_max
-        self._x, self._y, psi = arc_step(self._x, self._y, self._psi, self._v, self._r, self.dt)
-        self._psi = wrap_angle(psi)
-        self._t += self.dt
+        a0, a1 = _action_values(action)
+        dt = self.dt
+        self._v = v = self._v_mid + a0 * self._v_half
+        self._r = r = a1 * self._r_max
+        x, y, psi = arc_step(self._x, self._y, self._psi, v, r, dt)
+        self._x, self._y, self._psi = x, y, psi = x, y, wrap_angle(psi)
+        self._t += dt
         self._steps += 1
         s_old = self._s
-        self._proj = self._path.project(
-            self._x, self._y, s_hint=s_old, window=5.0 + self._v * self.dt
-        )
-        self._s = self._proj.s
-        self._frame = self.camera.frame(self._x, self._y, self._psi, self.np_random)
+        self._s, self._cross, self._heading = self._table.track(x, y, s_old)
+        self._frame = self.camera.frame(x, y, psi, self.np_random)
 
-        dist = np.hypot(self._centres[:, 0] - self._x, self._centres[:, 1] - self._y)
-        collision = bool(np.any(dist < self._contact))
-        cost = float(np.any(dist < self._danger))
-        gx, gy = self._path.x[-1] - self._x, self._path.y[-1] - self._y
-        success = (not collision) and bool(gx * gx + gy * gy <= cfg.task.goal_tolerance**2)
-        w = cfg.reward
+        clearance = self._clearance()
+        collision = clearance < self._robot_radius
+        cost = 1.0 if clearance < self._safety else 0.0
+        gx, gy = self._goal[0] - x, self._goal[1] - y
+        success = not collision and gx * gx + gy * gy <= self._goal_tol2
+        w = self._weights
         rewards = {
             "progress": w.progress * (self._s - s_old),
-            "cross_track": -w.cross_track * abs(self._proj.cross_track) * self.dt,
-            "danger": -w.danger * cost * self.dt,
+            "cross_track": -w.cross_track * abs(self._cross) * dt,
+            "danger": -w.danger * cost * dt,
             "collision": -w.collision if collision else 0.0,
             "success": w.success if success else 0.0,
         }
         terminated = collision or success
-        truncated = (not terminated) and bool(
-            self._t >= self._time_limit - 1e-9 or abs(self._proj.cross_track) > cfg.task.corridor
+        truncated = not terminated and (
+            self._t >= self._time_limit - 1e-9 or abs(self._cross) > self._corridor
         )
-        self._trail.append((self._x, self._y))
-        info = self._info(
-            rewards=rewards, dist=dist, collision=collision, success=success, cost=cost
-        )
+        if self.render_mode is not None:
+            self._trail.append((x, y))
+        info = self._info(rewards, clearance, collision, success)
         if self.render_mode == "human":
             self.render()
-        return self._observe(), float(sum(rewards.values())), terminated, truncated, info
+        return self._observe(), sum(rewards.values()), terminated, truncated, info
 
     # ------------------------------------------------------------------ observation and info
-    def _observe(self) -> dict[str, np.ndarray]:
-        f = self._frame
-        camera = np.stack((f.s, f.alpha, f.beta, f.time_since_seen, f.track_age), axis=1).reshape(
-            -1
-        )
-        ego = np.array((self._x, self._y, self._psi, self._v, self._r))
-        p = self._proj
-        preview = self._path.preview(self._x, self._y, self._psi, self._s, self._preview_distances)
-        head = (p.cross_track, wrap_angle(self._psi - p.heading), self._s / self._path.length)
-        path = np.concatenate((head, preview.reshape(-1)))
-        obs = {"camera": camera, "ego": ego, "path": path}
-        return {k: np.clip(v, *self._bounds[k]).astype(np.float32) for k, v in obs.items()}
+    def _clearance(self) -> float:
+        """Distance from the robot centre to the nearest obstacle surface (m), inf without any.
 
-    def _info(self, rewards, dist=None, collision=False, success=False, cost=None) -> dict:
-        if dist is None:
-            dist = np.hypot(self._centres[:, 0] - self._x, self._centres[:, 1] - self._y)
-            cost = float(np.any(dist < self._danger))
+        Collision (``< robot.radius``) and cost (``< safety_distance``) follow from it: both
+        thresholds are the same for every obstacle.
+        """
+        gaps = (self._frame.z_true - self._radii).tolist()
+        return min(gaps) if gaps else math.inf
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        # One fresh float32 buffer per step, clipped to the space's bounds at once; the three
+        # observation arrays are disjoint views of it (fresh every step, as the API promises).
+        buf = np.empty(self._obs_size, dtype=np.float32)
+        n_cam = self._obs_split[0]
+        buf[:n_cam] = self._frame.per_slot.reshape(-1)
+        psi = self._psi
+        buf[n_cam:] = [
+            self._x,
+            self._y,
+            psi,
+            self._v,
+            self._r,
+            self._cross,
+            wrap_angle(psi - self._heading),
+            self._s / self._path.length,
+            *self._table.preview(
+                self._x, self._y, math.cos(psi), math.sin(psi), self._s, self._preview_distances
+            ),
+        ]
+        np.minimum(buf, self._obs_high, out=buf)
+        np.maximum(buf, self._obs_low, out=buf)
+        a, b = self._obs_split
+        return {"camera": buf[:a], "ego": buf[a:b], "path": buf[b:]}
+
+    def _info(self, rewards: dict, clearance: float, collision: bool, success: bool) -> dict:
         f = self._frame
-        clearance = float(np.min(dist - self._radii)) if dist.size else math.inf
         return {
-            "is_success": bool(success),
-            "collision": bool(collision),
-            "cost": cost,
+            "is_success": success,
+            "collision": collision,
+            "cost": 1.0 if clearance < self._safety else 0.0,
             "clearance": clearance,
-            "cross_track_error": self._proj.cross_track,
+            "cross_track_error": self._cross,
             "progress": self._s / self._path.length,
             "time": self._t,
             "rewards": rewards,
@@ -297,7 +319,7 @@ class VisionAvoidEnv(gym.Env):
                 "beta": f.beta_true,
                 "range": f.z_true,
                 "reason": f.reason,
-                "slot_obstacle": f.slot_obstacle.copy(),
+                "slot_obstacle": f.slot_obstacle,
                 "pose": (self._x, self._y, self._psi),
             },
         }
@@ -306,7 +328,9 @@ class VisionAvoidEnv(gym.Env):
         cfg = self.config
         if spec is None:
             if cfg.scenario.kind == "paper":
-                return paper_scenario(cfg.task.l_max)
+                if self._paper is None:  # deterministic: build it once per env
+                    self._paper = paper_scenario(cfg.task.l_max)
+                return self._paper
             return procedural_scenario(self.np_random, cfg.scenario, cfg.task, cfg.robot.radius)
         if isinstance(spec, Scenario):
             return spec
@@ -349,6 +373,27 @@ class VisionAvoidEnv(gym.Env):
 
 
 _REWARD_TERMS = ("progress", "cross_track", "danger", "collision", "success")
+
+
+def _read_only(values) -> np.ndarray:
+    """A read-only float copy of ``values`` (the episode's obstacle arrays)."""
+    out = np.array(values, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _action_values(action) -> tuple[float, float]:
+    """The two entries of an action as floats clipped to [-1, 1]; ValueError unless 2 finite numbers."""
+    if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind == "f":
+        a0, a1 = action.tolist()  # the common case, without a conversion to float64 first
+    else:
+        a = np.asarray(action, dtype=float)
+        if a.size != 2:
+            raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
+        a0, a1 = a.reshape(2).tolist()
+    if not (math.isfinite(a0) and math.isfinite(a1)):
+        raise ValueError(f"action must be finite, got {[a0, a1]}")
+    return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
 
 
 def _dropout_from_config(cfg, dt: float):

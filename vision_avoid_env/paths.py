@@ -18,8 +18,13 @@ import numpy as np
 
 #: Default arclength spacing of the table (m); interpolation error <= kappa ds^2 / 8.
 DEFAULT_DS = 0.02
-#: Parameter samples per metre of chord used to integrate a segment's arclength.
-_SAMPLES_PER_METRE = 400
+#: Simpson intervals per table spacing when integrating a segment's arclength: the table points
+#: are found by linear inversion of ``S(u)`` between nodes about ``ds`` apart (a table point lies
+#: within ~5e-6 m of its arclength label on the procedural paths; 1 mm is the requirement).
+_NODES_PER_DS = 1
+#: Factors turning quintic coefficients (powers 0..5) into those of the first and second derivative.
+_D1 = np.arange(1.0, 6.0)
+_D2 = np.arange(2.0, 6.0) * np.arange(1.0, 5.0)
 
 
 @dataclass(frozen=True)
@@ -60,35 +65,93 @@ def quintic_segment(start: Waypoint, end: Waypoint) -> np.ndarray:
     chord = math.hypot(end.x - start.x, end.y - start.y)
     if chord <= 0.0:
         raise ValueError("consecutive waypoints coincide: a path segment needs a positive length")
-    p0, p1 = np.array([start.x, start.y]), np.array([end.x, end.y])
-    t0 = np.array([math.cos(start.psi), math.sin(start.psi)])
-    t1 = np.array([math.cos(end.psi), math.sin(end.psi)])
-    n0, n1 = np.array([-t0[1], t0[0]]), np.array([-t1[1], t1[0]])
-    d0, d1 = chord * t0, chord * t1
-    a0, a1 = chord**2 * start.kappa * n0, chord**2 * end.kappa * n1
-    coeffs = np.stack(
+    rows = []
+    for p0, p1, t0, t1, n0, n1 in (
         (
-            p0,
-            d0,
-            a0 / 2.0,
-            10 * (p1 - p0) - 6 * d0 - 4 * d1 - 1.5 * a0 + 0.5 * a1,
-            -15 * (p1 - p0) + 8 * d0 + 7 * d1 + 1.5 * a0 - a1,
-            6 * (p1 - p0) - 3 * d0 - 3 * d1 - 0.5 * a0 + 0.5 * a1,
+            start.x,
+            end.x,
+            math.cos(start.psi),
+            math.cos(end.psi),
+            -math.sin(start.psi),
+            -math.sin(end.psi),
         ),
-        axis=1,
-    )
-    return coeffs
+        (
+            start.y,
+            end.y,
+            math.sin(start.psi),
+            math.sin(end.psi),
+            math.cos(start.psi),
+            math.cos(end.psi),
+        ),
+    ):
+        d0, d1 = chord * t0, chord * t1
+        a0, a1 = chord**2 * start.kappa * n0, chord**2 * end.kappa * n1
+        dp = p1 - p0
+        rows.append(
+            (
+                p0,
+                d0,
+                a0 / 2.0,
+                10 * dp - 6 * d0 - 4 * d1 - 1.5 * a0 + 0.5 * a1,
+                -15 * dp + 8 * d0 + 7 * d1 + 1.5 * a0 - a1,
+                6 * dp - 3 * d0 - 3 * d1 - 0.5 * a0 + 0.5 * a1,
+            )
+        )
+    return np.array(rows)
+
+
+def _horner(coeffs: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Polynomials with coefficients ``coeffs[..., row, power]`` at ``u``: shape (..., rows, len(u))."""
+    out = np.multiply.outer(coeffs[..., -1], u)
+    for k in range(coeffs.shape[-1] - 2, -1, -1):
+        out += coeffs[..., k : k + 1]
+        if k:
+            out *= u
+    return out
+
+
+def _derivative_rows(coeffs: np.ndarray) -> np.ndarray:
+    """Rows x, y, x', y', x'', y'' (powers 0..5) of a quintic segment's coefficients (2, 6)."""
+    rows = np.zeros((6, 6))
+    rows[:2] = coeffs
+    rows[2:4, :5] = coeffs[:, 1:] * _D1
+    rows[4:, :4] = coeffs[:, 2:] * _D2
+    return rows
 
 
 def _eval_quintic(coeffs: np.ndarray, u: np.ndarray):
-    """Position, first and second derivatives of a quintic segment at parameters ``u``."""
-    powers = np.arange(6)
-    basis = u[:, None] ** powers
-    d1 = np.zeros_like(basis)
-    d1[:, 1:] = powers[1:] * u[:, None] ** (powers[1:] - 1)
-    d2 = np.zeros_like(basis)
-    d2[:, 2:] = powers[2:] * (powers[2:] - 1) * u[:, None] ** (powers[2:] - 2)
-    return basis @ coeffs.T, d1 @ coeffs.T, d2 @ coeffs.T
+    """Position, first and second derivatives (each (len(u), 2)) of a quintic segment at ``u``."""
+    values = _horner(_derivative_rows(coeffs), u)
+    return values[:2].T, values[2:4].T, values[4:].T
+
+
+def _arclength_nodes(coeffs: np.ndarray, intervals: int):
+    """Cumulative arclength ``S_i(u_j)`` of segments ``coeffs`` (m, 2, 6) at ``u_j = j / intervals``.
+
+    Simpson's rule on each interval, with the speed ``|c'(u)|`` at its ends and midpoint: the
+    error is ``O(h^5)`` per interval, far below a micrometre here. Returns ``u`` (intervals + 1,)
+    and ``S`` (m, intervals + 1). Raises ValueError when the speed vanishes at a sample (a cusp).
+    """
+    u = np.arange(2 * intervals + 1) / (2 * intervals)
+    dx, dy = np.moveaxis(_horner(coeffs[:, :, 1:] * _D1, u), 1, 0)
+    speed = np.sqrt(dx * dx + dy * dy)
+    if speed.min() < 1e-9:
+        raise ValueError(
+            "the waypoints give a path with a cusp (zero tangent): move or reorient them"
+        )
+    pieces = (speed[:, :-2:2] + 4.0 * speed[:, 1::2] + speed[:, 2::2]) / (6.0 * intervals)
+    s = np.zeros((coeffs.shape[0], intervals + 1))
+    np.cumsum(pieces, axis=1, out=s[:, 1:])
+    return u[::2], s
+
+
+def _unwrap(angles: np.ndarray) -> np.ndarray:
+    """Continuous angles: each step between neighbours wrapped to (-pi, pi] (``numpy.unwrap``)."""
+    steps = np.diff(angles)
+    if np.abs(steps).max() < np.pi:  # already continuous (the common case): nothing to add
+        return angles
+    steps -= 2.0 * np.pi * np.round(steps / (2.0 * np.pi))
+    return np.concatenate((angles[:1], angles[0] + np.cumsum(steps)))
 
 
 class Path:
@@ -115,40 +178,46 @@ class Path:
         self.length = (n - 1) * self.ds
         self.s = np.arange(n) * self.ds
         self.s.setflags(write=False)
-        self._cos = np.cos(self.psi)
-        self._sin = np.sin(self.psi)
 
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_waypoints(cls, waypoints, ds: float = DEFAULT_DS) -> Path:
         """Chain G2 quintic segments through ``waypoints`` (sequence of :class:`Waypoint` or tuples
-        ``(x, y, psi[, kappa])``) and tabulate the result by arclength."""
+        ``(x, y, psi[, kappa])``) and tabulate the result by arclength.
+
+        Table points lie on the quintics (evaluated exactly at the parameter of each grid arclength,
+        found by inverting the Simpson-integrated arclength of each segment); heading and curvature
+        are those of the curve at the point.
+        """
         wps = [w if isinstance(w, Waypoint) else Waypoint(*w) for w in waypoints]
         if len(wps) < 2:
             raise ValueError("a path needs at least two waypoints")
-        points, firsts, seconds = [], [], []
-        for a, b in zip(wps[:-1], wps[1:], strict=True):
-            coeffs = quintic_segment(a, b)
-            chord = math.hypot(b.x - a.x, b.y - a.y)
-            n = max(200, int(chord * _SAMPLES_PER_METRE))
-            u = np.linspace(0.0, 1.0, n + 1)
-            p, d1, d2 = _eval_quintic(coeffs, u)
-            sl = slice(0, None) if not points else slice(1, None)
-            points.append(p[sl])
-            firsts.append(d1[sl])
-            seconds.append(d2[sl])
-        p, d1, d2 = (np.concatenate(a) for a in (points, firsts, seconds))
-        speed = np.hypot(d1[:, 0], d1[:, 1])
-        if np.any(speed < 1e-9):
-            raise ValueError(
-                "the waypoints give a path with a cusp (zero tangent): move or reorient them"
-            )
-        # Arclength as the chord length of the dense polyline (error O(kappa^2 h^3) per chord).
-        seg = np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1]))
-        s_dense = np.concatenate(([0.0], np.cumsum(seg)))
-        psi_dense = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
-        kappa_dense = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed**3
-        return cls._resample(s_dense, p[:, 0], p[:, 1], psi_dense, kappa_dense, ds)
+        pairs = list(zip(wps[:-1], wps[1:], strict=True))
+        coeffs = np.stack([quintic_segment(a, b) for a, b in pairs])  # (m, 2, 6)
+        m = coeffs.shape[0]
+        longest = max(math.hypot(b.x - a.x, b.y - a.y) for a, b in pairs)
+        intervals = max(16, math.ceil(_NODES_PER_DS * longest / ds))
+        u_nodes, s_nodes = _arclength_nodes(coeffs, intervals)
+        starts = np.concatenate(([0.0], np.cumsum(s_nodes[:, -1])))
+        n = max(2, int(round(starts[-1] / ds)) + 1)
+        grid = np.linspace(0.0, starts[-1], n)
+        # Invert the arclength of every segment at once: along the chain, the parameter i + u of
+        # segment i grows with the arclength starts[i] + S_i(u).
+        chain = np.interp(
+            grid, (starts[:-1, None] + s_nodes).ravel(), (np.arange(m)[:, None] + u_nodes).ravel()
+        )
+        owner = np.minimum(chain.astype(np.intp), m - 1)
+        u = chain - owner
+        bounds = np.searchsorted(owner, np.arange(m + 1))
+        values = np.concatenate(
+            [_horner(_derivative_rows(coeffs[i]), u[bounds[i] : bounds[i + 1]]) for i in range(m)],
+            axis=1,
+        )
+        x, y, dx, dy, ddx, ddy = values
+        speed2 = dx * dx + dy * dy
+        psi = _unwrap(np.arctan2(dy, dx))
+        kappa = (dx * ddy - dy * ddx) / (speed2 * np.sqrt(speed2))
+        return cls(x, y, psi, kappa, ds=grid[1] - grid[0])
 
     @classmethod
     def from_poses(cls, x, y, psi, ds: float = DEFAULT_DS) -> Path:
@@ -181,9 +250,11 @@ class Path:
             u = min(max(float(s), 0.0), self.length) / self.ds
             k = min(int(u), self.x.size - 2)
             w = u - k
-            return tuple(
-                float(a[k] + w * (a[k + 1] - a[k])) for a in (self.x, self.y, self.psi, self.kappa)
-            )
+            out = []
+            for a in (self.x, self.y, self.psi, self.kappa):
+                a0 = a.item(k)  # Python floats: scalar arithmetic without numpy overhead
+                out.append(a0 + w * (a.item(k + 1) - a0))
+            return tuple(out)
         s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
         return tuple(np.interp(s, self.s, a) for a in (self.x, self.y, self.psi, self.kappa))
 
@@ -215,11 +286,11 @@ class Path:
         dx = self.x[lo:hi] - x
         dy = self.y[lo:hi] - y
         k = lo + int(np.argmin(dx * dx + dy * dy))
-        best_s, best_d2 = self.s[k], math.inf
+        best_s, best_d2 = k * self.ds, math.inf
         for j in (k - 1, k):
             if 0 <= j < self.x.size - 1:
-                ax, ay = self.x[j], self.y[j]
-                ex, ey = self.x[j + 1] - ax, self.y[j + 1] - ay
+                ax, ay = self.x.item(j), self.y.item(j)
+                ex, ey = self.x.item(j + 1) - ax, self.y.item(j + 1) - ay
                 t = min(max(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
                 qx, qy = ax + t * ex - x, ay + t * ey - y
                 d2 = qx * qx + qy * qy
@@ -246,3 +317,165 @@ class Path:
     def end(self) -> Waypoint:
         """Pose and curvature at ``s = length``."""
         return Waypoint(self.x[-1], self.y[-1], self.psi[-1], self.kappa[-1])
+
+
+#: Corrective moves of :meth:`PathTable.track` after its first projection.
+TRACK_JUMPS = 2
+
+
+def _segment_tables(path: Path):
+    """Per-segment vectors ``e_k = q_{k+1} - q_k`` and ``1 / |e_k|^2`` of a path's table."""
+    ex, ey = np.diff(path.x), np.diff(path.y)
+    len2 = ex * ex + ey * ey
+    if not np.all(len2 > 0.0):
+        raise ValueError("a path table needs distinct consecutive points to be tracked")
+    return ex, ey, 1.0 / len2
+
+
+class PathTable:
+    """A path's table for the env's per-step queries, read as Python floats (no numpy overhead).
+
+    Segment ``k`` joins table points ``q_k`` and ``q_{k+1}``. :meth:`track` is the env's projection:
+    from the segment under the previous abscissa it projects the robot ``p`` onto the segment's
+    line, ``t = (p - q_k) . e_k / |e_k|^2``; while ``t`` falls outside [0, 1) it moves to segment
+    ``k + floor(t)`` (at most :data:`TRACK_JUMPS` times), then clamps ``t`` to [0, 1]. The abscissa
+    is ``(k + t) ds``, the cross-track error the signed distance to the segment's line (positive to
+    the left), the heading the table's, interpolated. The projection follows the robot (the closest
+    point near the previous one: no jump to another branch of a winding path) for a few
+    multiplications a step. :class:`PathTableBatch` computes the same for many paths with the same
+    floating-point operations, so single and batched envs agree bit for bit.
+
+    The tables are memoryviews of float64 arrays: indexing one gives a Python float almost as
+    fast as a list would, without converting the whole table at every reset.
+    """
+
+    def __init__(self, path: Path):
+        self.ex_array, self.ey_array, self.inv_len2_array = _segment_tables(path)
+        self.length, self.ds, self.last = path.length, path.ds, path.x.size - 2
+        self.x, self.y, self.psi = (memoryview(a) for a in (path.x, path.y, path.psi))
+        self.ex, self.ey = memoryview(self.ex_array), memoryview(self.ey_array)
+        self.inv_len2 = memoryview(self.inv_len2_array)
+
+    def track(self, x: float, y: float, s: float) -> tuple[float, float, float]:
+        """``(s, cross_track, heading)`` of the projection of ``(x, y)`` tracked from abscissa ``s``."""
+        qx, qy, ex, ey, inv = self.x, self.y, self.ex, self.ey, self.inv_len2
+        last = self.last
+        k = min(int(s / self.ds), last)
+        for jump in range(TRACK_JUMPS + 1):
+            dx, dy = x - qx[k], y - qy[k]
+            t = (dx * ex[k] + dy * ey[k]) * inv[k]
+            if 0.0 <= t < 1.0 or jump == TRACK_JUMPS:
+                break
+            k = min(max(k + math.floor(t), 0), last)
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        cross = (dy * ex[k] - dx * ey[k]) * math.sqrt(inv[k])
+        heading = self.psi[k] + t * (self.psi[k + 1] - self.psi[k])
+        return (k + t) * self.ds, cross, heading
+
+    def preview(
+        self, x: float, y: float, cos_psi: float, sin_psi: float, s: float, distances
+    ) -> list[float]:
+        """Path points at ``s + distances`` (clipped to the end) in the robot frame, flattened
+        ``[x_1, y_1, x_2, y_2, ...]`` (the robot at ``(x, y)`` heading ``psi``)."""
+        qx, qy, ex, ey = self.x, self.y, self.ex, self.ey
+        length, ds, last = self.length, self.ds, self.last
+        out = []
+        for d in distances:
+            u = s + d
+            if u > length:
+                u = length
+            u /= ds
+            k = int(u)
+            if k > last:
+                k = last
+            w = u - k
+            px = qx[k] + w * ex[k] - x
+            py = qy[k] + w * ey[k] - y
+            out += (cos_psi * px + sin_psi * py, cos_psi * py - sin_psi * px)
+        return out
+
+
+class PathTableBatch:
+    """:class:`PathTable` for ``n`` paths at once: tables padded to the longest path, one row each.
+
+    :meth:`set` installs path ``i`` (widening the table when it is the longest so far);
+    :meth:`track` and :meth:`preview` take arrays with one entry per path and repeat the scalar
+    class's floating-point operations element by element. The table is ``(n, width, 6)``: the six
+    values a query reads at a sample (``x, y, e_x, e_y, 1 / |e|^2, psi``) lie side by side, so a
+    gather touches one or two cache lines per sample.
+    """
+
+    X, Y, EX, EY, INV_LEN2, PSI = range(6)
+
+    def __init__(self, n: int):
+        self.n = n
+        self.length, self.ds = np.zeros(n), np.ones(n)
+        self.last = np.zeros(n, dtype=np.intp)
+        self.width = 0
+        self._table = np.zeros((n, 0, 6))
+        self._resize(2)
+
+    def _resize(self, width: int) -> None:
+        table = np.zeros((self.n, width, 6))
+        table[:, : self.width] = self._table
+        self._table, self.width = table, width
+        self._rows = table.reshape(-1, 6)  # sample (path i, k) is row i * width + k
+        self._base = np.arange(self.n) * width
+
+    def set(self, i: int, path: Path, table: PathTable | None = None) -> None:
+        """Install ``path`` as path ``i`` (``table``: its :class:`PathTable`, if built already)."""
+        if table is None:
+            ex, ey, inv_len2 = _segment_tables(path)
+        else:
+            ex, ey, inv_len2 = table.ex_array, table.ey_array, table.inv_len2_array
+        size = path.x.size
+        if size > self.width:
+            self._resize(max(size, int(1.25 * self.width)))
+        row = self._table[i]
+        row[:size, self.X], row[:size, self.Y], row[:size, self.PSI] = path.x, path.y, path.psi
+        row[: size - 1, self.EX], row[: size - 1, self.EY] = ex, ey
+        row[: size - 1, self.INV_LEN2] = inv_len2
+        row[size - 1 :, self.EX : self.PSI] = 0.0
+        row[size:, self.PSI] = 0.0
+        self.length[i], self.ds[i], self.last[i] = path.length, path.ds, size - 2
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the table (bytes)."""
+        return self._table.nbytes
+
+    def track(self, x: np.ndarray, y: np.ndarray, s: np.ndarray):
+        """:meth:`PathTable.track` for every path: arrays ``(s, cross_track, heading)``."""
+        base, last = self._base, self.last
+        k = np.minimum((s / self.ds).astype(np.intp), last)
+        for jump in range(TRACK_JUMPS + 1):
+            q = self._rows.take(base + k, axis=0)
+            ex, ey = q[:, self.EX], q[:, self.EY]
+            dx, dy = x - q[:, self.X], y - q[:, self.Y]
+            t = (dx * ex + dy * ey) * q[:, self.INV_LEN2]
+            if jump == TRACK_JUMPS or not ((t < 0.0) | (t >= 1.0)).any():
+                break  # further moves would change nothing
+            k = np.minimum(np.maximum(k + np.floor(t), 0), last).astype(np.intp)
+        t = np.minimum(np.maximum(t, 0.0), 1.0)
+        cross = (dy * ex - dx * ey) * np.sqrt(q[:, self.INV_LEN2])
+        psi0 = q[:, self.PSI]
+        psi1 = self._table.reshape(-1).take((base + k + 1) * 6 + self.PSI)
+        heading = psi0 + t * (psi1 - psi0)
+        return (k + t) * self.ds, cross, heading
+
+    def preview(self, x, y, cos_psi, sin_psi, s, distances) -> np.ndarray:
+        """:meth:`PathTable.preview` for every path: shape (n, 2 len(distances)), interleaved."""
+        u = np.minimum(s[:, None] + distances, self.length[:, None]) / self.ds[:, None]
+        k = np.minimum(u.astype(np.intp), self.last[:, None])
+        w = u - k
+        q = self._rows.take(self._base[:, None] + k, axis=0)  # (n, len(distances), 6)
+        px = q[..., self.X] + w * q[..., self.EX] - x[:, None]
+        py = q[..., self.Y] + w * q[..., self.EY] - y[:, None]
+        c, sn = cos_psi[:, None], sin_psi[:, None]
+        out = np.empty((self.n, distances.shape[0], 2))
+        out[:, :, 0] = c * px + sn * py
+        out[:, :, 1] = c * py - sn * px
+        return out.reshape(self.n, -1)

@@ -12,12 +12,27 @@ import numpy as np
 
 #: Below this |r dt| (rad) the arc formulas switch to their series expansion (no 0/0).
 _SMALL_TURN = 1e-6
+_TWO_PI = 2.0 * math.pi
 
 
 def wrap_angle(angle):
-    """Wrap an angle (scalar or array, rad) to the interval (-pi, pi]."""
-    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
+    """Wrap an angle (scalar or array, rad) to the interval (-pi, pi]: ``pi - ((pi - a) mod 2 pi)``.
+
+    A Python float takes a ``math``-only path whose IEEE operations equal numpy's (``%`` on floats
+    is ``numpy.mod``), so scalar and array results agree bit for bit (the batched env relies on it).
+    """
+    if type(angle) is float:
+        return math.pi - (math.pi - angle) % _TWO_PI
+    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), _TWO_PI)
+    return float(wrapped) if wrapped.ndim == 0 else wrapped
+
+
+def wrap_angle_in_place(a: np.ndarray) -> np.ndarray:
+    """:func:`wrap_angle` of a float64 array, written into it (the same operations); returns it."""
+    np.subtract(math.pi, a, out=a)
+    np.mod(a, _TWO_PI, out=a)
+    np.subtract(math.pi, a, out=a)
+    return a
 
 
 def arc_step(x: float, y: float, psi: float, v: float, r: float, dt: float):

@@ -1,0 +1,1 @@
+"""Learned baselines: Stable-Baselines3 agents trained on the VisionAvoid envs."""
