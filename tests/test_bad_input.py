@@ -1,0 +1,97 @@
+"""Every kind of bad input gets one clear line (CLI: exit code 2, no traceback) and writes nothing."""
+
+import pytest
+
+from baselines.cli import main
+from vision_avoid_env.config import ConfigError, load_config, make_config
+
+CLI_CASES = [
+    (["evaluate", "--policy", "nope", "--suite", "standard"], "unknown policy 'nope'"),
+    (["evaluate", "--policy", "naive", "--suite", "nope"], "unknown suite"),
+    (["evaluate", "--policy", "naive", "--suite", "standard", "--episodes", "0"], "episodes"),
+    (["evaluate", "--policy", "naive", "--suite", "standard", "--episodes", "-3"], "episodes"),
+    (["evaluate", "--policy", "naive", "--suite", "standard", "--workers", "0"], "workers"),
+    (["evaluate", "--policy", "naive", "--suite", "standard", "--seed", "-1"], "seed"),
+    (["evaluate", "--policy", "naive", "--suite", "standard", "--seed", "99999999999"], "seed"),
+    (["compare", "--policies", "naive,nope"], "unknown policy 'nope'"),
+    (["compare", "--policies", "naive,"], "comma-separated"),
+    (["compare", "--suites", "standard,nope"], "unknown suite"),
+    (["compare", "--episodes", "0"], "episodes"),
+    (["reproduce", "--dt", "0"], "dt"),
+    (["reproduce", "--dt", "-0.01"], "dt"),
+    (["estimators", "--seeds", "0"], "seeds"),
+]
+ARGPARSE_CASES = [
+    ["evaluate", "--policy", "naive"],  # missing --suite
+    ["evaluate", "--policy", "naive", "--suite", "standard", "--episodes", "many"],
+    ["evaluate", "--policy", "naive", "--suite", "standard", "--bogus"],
+    ["reproduce", "--danger-radius", "huge"],
+    ["frobnicate"],
+]
+
+
+def _one_line_error(capsys):
+    err = capsys.readouterr().err.strip()
+    assert err and "Traceback" not in err
+    return err
+
+
+@pytest.mark.parametrize("args, message", CLI_CASES)
+def test_cli_bad_values_exit_2_with_one_line(args, message, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main([*args, "--out", str(out)]) == 2
+    err = _one_line_error(capsys)
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert not out.exists() or not any(out.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize("args", ARGPARSE_CASES)
+def test_cli_bad_flags_exit_2(args, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([*args, "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    assert "error:" in _one_line_error(capsys)
+
+
+def test_cli_unwritable_output(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    args = ["evaluate", "--policy", "naive", "--suite", "standard", "--episodes", "1"]
+    assert main([*args, "--out", str(blocker / "sub")]) == 2
+    assert len(_one_line_error(capsys).splitlines()) == 1
+    assert blocker.read_text() == "not a folder"  # nothing already written is lost
+
+
+CONFIG_CASES = [
+    ({"camera": {"sensor_range": 0}}, "out of range"),
+    ({"camera": {"fov_deg": 400}}, "out of range"),
+    ({"dt": -1}, "out of range"),
+    ({"dt": [0.05]}, "must be a number"),
+    ({"task": {"l_min": 2.5}}, "l_min must not exceed"),
+    ({"camera": {"sensor_range": 0.9}}, "sensor_range must exceed"),
+    ({"robot": {"nominal_speed": 5.0}}, "nominal_speed"),
+    ({"scenario": {"radius_min": 3.0}}, "radius_min must not exceed"),
+    ({"reward": {"collision": -1}}, "out of range"),
+    ({"camera": {"dropout": {"kind": "sometimes"}}}, "one of"),
+    ({"observation": {"preview_points": 0}}, "out of range"),
+    ({"unknown_section": {}}, "unknown config key"),
+]
+
+
+@pytest.mark.parametrize("overrides, message", CONFIG_CASES)
+def test_config_errors(overrides, message):
+    with pytest.raises(ConfigError, match=message) as exc:
+        make_config(overrides)
+    assert "\n" not in str(exc.value)
+
+
+def test_yaml_file_errors(tmp_path):
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("")
+    assert load_config(empty) == make_config()  # an empty preset is the defaults
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path)  # a folder, not a file
+    tabs = tmp_path / "tabs.yaml"
+    tabs.write_text("camera:\n\tfov_deg: 60\n")
+    with pytest.raises(ConfigError, match="malformed YAML"):
+        load_config(tabs)
