@@ -19,6 +19,7 @@ COMMANDS = {
     "evaluate": ("baselines.evaluate_cmd", "evaluate one policy on one suite, write the results"),
     "compare": ("baselines.compare_cmd", "compare policies on suites: tables, summary, plots"),
     "estimators": ("baselines.estimators_cmd", "fast estimator versus EKF shoot-out, with plots"),
+    "bench": ("baselines.bench_cmd", "speed benchmark: env, vector env, agent, PPO, memory"),
 }
 
 

@@ -20,6 +20,8 @@ never sees the true obstacles.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vision_avoid_env.paths import Path
@@ -33,7 +35,9 @@ def _obstacle_arrays(centres, r_d):
     centres = np.asarray(centres, dtype=float)
     if centres.ndim != 2 or centres.shape[1] != 2:
         raise ValueError(f"centres must have shape (m, 2), got {centres.shape}")
-    r_d = np.broadcast_to(np.asarray(r_d, dtype=float), (centres.shape[0],))
+    r_d = np.asarray(r_d, dtype=float)
+    if r_d.shape != (centres.shape[0],):
+        r_d = np.broadcast_to(r_d, (centres.shape[0],))
     return centres, r_d
 
 
@@ -80,12 +84,16 @@ def path_criterion(path: Path, s_from: float, s_to: float, centres, r_d) -> np.n
     lo, hi = max(0.0, float(s_from)), min(path.length, float(s_to))
     if hi < lo:
         raise ValueError(f"path_criterion needs s_from <= s_to, got {s_from} > {s_to}")
-    k0 = int(np.ceil(lo / path.ds))
-    k1 = int(np.floor(hi / path.ds)) + 1
+    k0 = math.ceil(lo / path.ds)
+    k1 = math.floor(hi / path.ds) + 1
     stride = max(1, int(SAMPLE_SPACING / path.ds))
-    ends = path.at(lo), path.at(hi)
-    px = np.concatenate((path.x[k0:k1:stride], (ends[0][0], ends[1][0])))
-    py = np.concatenate((path.y[k0:k1:stride], (ends[0][1], ends[1][1])))
-    dx = px[:, None] - centres[:, 0]
-    dy = py[:, None] - centres[:, 1]
-    return (dx * dx + dy * dy < r_d * r_d).any(axis=0)
+    table = slice(k0, k1, stride)
+    n = len(range(k0, k1, stride))
+    px, py = np.empty(n + 2), np.empty(n + 2)  # the table samples, then both end points
+    px[:n], py[:n] = path.x[table], path.y[table]
+    px[n], py[n], _, _ = path.at(lo)
+    px[n + 1], py[n + 1], _, _ = path.at(hi)
+    # Rows are obstacles: the reduction runs along contiguous memory (numpy's axis-0 any is slow).
+    dx = px - centres[:, :1]
+    dy = py - centres[:, 1:]
+    return (dx * dx + dy * dy < (r_d * r_d)[:, None]).any(axis=1)

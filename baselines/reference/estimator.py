@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from vision_avoid_env.unicycle import wrap_angle
+from vision_avoid_env.unicycle import wrap_angle_in_place
 
 #: Lower guard on ``theta_hat`` (1/m): ``L_hat`` and ``z_hat`` stay finite (at most 1e6 m).
 THETA_FLOOR = 1e-6
@@ -300,7 +300,7 @@ class FastEstimatorBank:
         self._beta = np.where(mask, beta, self._beta)
         self._age = np.where(mask, 0.0, self._age)
 
-    def step(self, s, alpha, beta, v: float, r: float) -> None:
+    def step(self, s, alpha, beta, v: float, r: float, f_norm=None) -> None:
         """Advance every slot by one frame with measurement ``(alpha, beta)`` held over it.
 
         Parameters
@@ -312,6 +312,9 @@ class FastEstimatorBank:
             where ``s = 0``.
         v, r : float
             Ego speed (m/s) and yaw rate (rad/s) from odometry, held over the frame.
+        f_norm : ndarray, shape (n,), optional
+            ``|f|`` of Eq. (18) at ``(alpha, beta, v)`` if the caller has it already (only the
+            entries where ``s = 1`` are read); computed here otherwise.
         """
         s = self._check(s, bool, "s")
         alpha = self._check(alpha, float, "alpha")
@@ -334,7 +337,7 @@ class FastEstimatorBank:
         # x_tilde = x_hat - x where measured; x_hat itself (meas = 0) where not. Wrapping the
         # bearing component handles a measurement crossing +-pi and bounds an open-loop beta_hat.
         state[..., 0] -= meas
-        state[:, 1, 0] = wrap_angle(state[:, 1, 0])
+        wrap_angle_in_place(state[:, 1, 0])
         # Angles "now": the measurement, or the predictor's open-loop prediction for this frame.
         self._alpha = np.where(s, meas[:, 0], state[:, 0, 0])
         self._beta = np.where(s, meas[:, 1], state[:, 1, 0])
@@ -350,8 +353,8 @@ class FastEstimatorBank:
         self._state = new
 
         # Eq. (25) where measured and |f| usable (Remark 1); otherwise hold.
-        f1, f2 = regressor(meas[:, 0], meas[:, 1], v)
-        f_norm = np.hypot(f1, f2)
+        if f_norm is None:
+            f_norm = np.hypot(*regressor(meas[:, 0], meas[:, 1], v))
         update = s & (f_norm > g.f_min)
         theta = np.hypot(new[:, 0, 2], new[:, 1, 2]) / np.where(update, f_norm, 1.0)
         self._theta_hat = np.maximum(np.where(update, theta, self._theta_hat), THETA_FLOOR)

@@ -299,8 +299,8 @@ class PathFollower:
         g = self.gains
         self._update_errors(x, y, psi)
         self.v_e = v_meas - self.v_d
-        kappa = self.path.at(self.s)[3]
-        end_x, end_y = x - self.path.x[-1], y - self.path.y[-1]
+        kappa = self._kappa  # at the target, from _update_errors
+        end_x, end_y = x - self.path.x.item(-1), y - self.path.y.item(-1)
         if self.s >= self.path.length - _END_TOL and math.hypot(end_x, end_y) <= g.goal_tolerance:
             self.done = True
         if self.done:
@@ -336,7 +336,7 @@ class PathFollower:
         return min(max(value, self.v_min), self.v_max)
 
     def _update_errors(self, x: float, y: float, psi: float) -> None:
-        px, py, psi_p, _ = self.path.at(self.s)
+        px, py, psi_p, self._kappa = self.path.at(self.s)
         self.x_e, self.y_e = x - px, y - py
         c, sn = math.cos(psi_p), math.sin(psi_p)
         self.s1, self.y1 = c * self.x_e + sn * self.y_e, -sn * self.x_e + c * self.y_e

@@ -26,7 +26,7 @@ import numpy as np
 from vision_avoid_env.config import EnvConfig
 
 from ..policy import BasePolicy, action_from_inputs
-from .bounds import d_omega, danger_radius, gamma_1, gamma_2, mu_omega
+from .bounds import d_omega, danger_radius, gamma_1, gamma_2, gamma_c, mu_omega
 from .estimator import CAMERA_20HZ_GAINS, PAPER_GAINS, EstimatorGains, FastEstimatorBank, regressor
 from .follower import FollowerGains
 from .planner import Belief, Planner, PlannerSettings
@@ -87,6 +87,8 @@ class FastEstimatorBeliefs:
         self._d_om = d_omega(
             robot.v_max, robot.r_max, 2.0 * robot.v_max, task.l_min, task.l_max, task.l_min
         )
+        # gamma_1's constant tracking term (gamma_1's default, computed once instead of per frame).
+        self._tracking_term = gamma_c(gains, self._mu, self._d_om) / math.sqrt(gains.gamma)
         self.n = config.camera.n_slots
 
     def reset(self) -> None:
@@ -102,6 +104,7 @@ class FastEstimatorBeliefs:
         self.weight = np.zeros(self.n)
         self.weighted_theta = np.zeros(self.n)
         self.released: dict = {}
+        self._f_norm = None
 
     def observe(
         self, camera: np.ndarray, x: float, y: float, psi: float, v: float, t: float
@@ -128,15 +131,17 @@ class FastEstimatorBeliefs:
         self.prev_age, self.prev_bound = age.copy(), bound
 
         upd = measured & bound
-        f1, f2 = regressor(alpha, beta, v)
-        f_norm = np.hypot(f1, f2)
+        f_norm = np.hypot(*regressor(alpha, beta, v))
+        self._f_norm = f_norm  # reused by step(): the same |f| where measured
         l_hat = self._size(upd, f_norm)
         if upd.any():
-            z_hat = l_hat / np.tan(np.clip(alpha, 1e-9, math.pi - 1e-9) / 2.0)
+            # np.minimum(np.maximum(.)) is np.clip without its Python-level overhead.
+            clipped = np.minimum(np.maximum(alpha, 1e-9), math.pi - 1e-9)
+            z_hat = l_hat / np.tan(clipped / 2.0)
             bearing = psi - beta
-            centre = np.stack((x + z_hat * np.cos(bearing), y + z_hat * np.sin(bearing)), axis=1)
             r_d = self._danger_radius(l_hat, f_norm)
-            self.centre[upd] = centre[upd]
+            self.centre[upd, 0] = (x + z_hat * np.cos(bearing))[upd]
+            self.centre[upd, 1] = (y + z_hat * np.sin(bearing))[upd]
             self.r_d[upd] = r_d[upd]
             self.z_hat[upd] = z_hat[upd]
             self.has_estimate |= upd
@@ -151,7 +156,10 @@ class FastEstimatorBeliefs:
             return danger_radius(
                 self.policy, l_hat, task.safety_distance, task.l_max, None, self.margin
             )
-        g2 = gamma_2(gamma_1(self.bank.age, self.gains, self._mu, self._d_om), f_norm)
+        g1 = gamma_1(
+            self.bank.age, self.gains, self._mu, self._d_om, tracking_term=self._tracking_term
+        )
+        g2 = gamma_2(g1, f_norm)
         return danger_radius(self.policy, self.bank.l_hat, task.safety_distance, task.l_max, g2)
 
     def _size(self, measured: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
@@ -168,8 +176,9 @@ class FastEstimatorBeliefs:
         w = np.where(use, f_norm * f_norm, 0.0)
         self.weight += w
         self.weighted_theta += w * theta
-        fused = self.weighted_theta / np.where(self.weight > 0.0, self.weight, 1.0)
-        return 1.0 / np.where(self.weight > 0.0, fused, theta)
+        weighted = self.weight > 0.0
+        fused = self.weighted_theta / np.where(weighted, self.weight, 1.0)
+        return 1.0 / np.where(weighted, fused, theta)
 
     def _forget(self, x: float, y: float, psi: float) -> None:
         """Drop released beliefs that are out of sensor range and not ahead of the robot."""
@@ -188,7 +197,7 @@ class FastEstimatorBeliefs:
         if not self.prev_bound.any():
             return  # no slot is tracked: every estimator is reset when its slot is bound
         s, alpha, beta = camera[:, 0] > 0.5, camera[:, 1], camera[:, 2]
-        self.bank.step(s, alpha, beta, v, r_cmd)
+        self.bank.step(s, alpha, beta, v, r_cmd, f_norm=self._f_norm)
 
     def beliefs(self, ready: np.ndarray) -> dict:
         """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""

@@ -1,0 +1,562 @@
+"""``vision-avoid bench``: the speed benchmark of issue 6, every ratio measured in one run.
+
+Sections (each a function below; the JSON has one entry per section):
+
+1. ``single_env``: ``VisionAvoid-v0`` versus ``Pendulum-v1``, one env through ``gym.make`` (default
+   wrappers: PassiveEnvChecker, OrderEnforcing, TimeLimit), and the same unwrapped, which shows
+   what the wrappers cost;
+2. ``vector_env``: ``gym.make_vec("VisionAvoid-v0", num_envs=N)`` (the batched
+   :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`) versus ``CartPoleVectorEnv`` at the
+   same N, with the share of the time spent in autoresets (scenario generation);
+3. ``reference_agent``: the paper's agent (``make_policy("reference")``) on the Sec. IV scenario
+   (``VisionAvoidPaper-v0``) at the default step: simulated seconds per wall second of whole
+   episodes (env and agent), the share of the time in the estimator, the criterion, the
+   deformation and the follower (their methods timed by wrappers installed here, not in the
+   library), and the re-planning cost (deformations per episode, ms per deformation);
+4. ``ppo``: SB3 PPO timesteps/s, one torch thread, the same hyperparameters: ``Pendulum-v1``
+   (``MlpPolicy``, a Box observation) versus ``VisionAvoid-v0`` (``MultiInputPolicy``: SB3's
+   ``CombinedExtractor`` flattens each key of the Dict observation and concatenates them, then the
+   same MLP), both on ``DummyVecEnv``; then ``VisionAvoid-v0`` with 64 envs on ``DummyVecEnv``
+   versus the batched adapter (:mod:`baselines.learned.sb3_vec`);
+5. ``memory``: peak memory of a 1024-env vector env, measured in a fresh subprocess.
+
+Random actions are drawn before every timed loop (``Box.sample()`` alone costs about 17 us, more
+than half of Pendulum's step); episodes end and reset inside the loop as in training. Every figure
+is the median of ``--repeats`` timed runs after a warm-up run. Absolute numbers drift on shared
+machines; the ratios measured in the same run are the figures to quote.
+
+    vision-avoid bench [--quick] [--repeats 3] [--sections 1 2 3 4 5] [--out bench.json]
+    python scripts/benchmark_speed.py ...        # the same
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import vision_avoid_env  # noqa: F401  (registers the ids)
+
+#: Vector env sizes of section 2.
+VECTOR_SIZES = (1, 64, 1024)
+
+
+def _median_rate(run, repeats: int) -> float:
+    """Median of ``repeats`` calls of ``run()`` (each returns a rate) after one warm-up call."""
+    run()
+    return statistics.median(run() for _ in range(repeats))
+
+
+# ---------------------------------------------------------------------------------- 1. single env
+def single_env_rate(env_id: str, steps: int, repeats: int, unwrapped: bool = False) -> float:
+    """Median steps/s of ``gym.make(env_id)`` (or its unwrapped env) under pre-drawn actions."""
+    made = gym.make(env_id)
+    env = made.unwrapped if unwrapped else made
+    made.action_space.seed(0)
+    actions = [made.action_space.sample() for _ in range(steps)]
+    env.reset(seed=0)
+
+    def run() -> float:
+        t0 = time.perf_counter()
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+        return steps / (time.perf_counter() - t0)
+
+    rate = _median_rate(run, repeats)
+    made.close()
+    return rate
+
+
+def single_env(quick: bool, repeats: int) -> dict:
+    steps = 3_000 if quick else 20_000
+    out = {}
+    for env_id in ("VisionAvoid-v0", "Pendulum-v1"):
+        out[env_id] = {
+            "steps_per_s": single_env_rate(env_id, steps, repeats),
+            "unwrapped_steps_per_s": single_env_rate(env_id, steps, repeats, unwrapped=True),
+        }
+        for key in ("steps_per_s", "unwrapped_steps_per_s"):
+            out[env_id][key.replace("steps_per_s", "us_per_step")] = 1e6 / out[env_id][key]
+    ours, peer = out["VisionAvoid-v0"], out["Pendulum-v1"]
+    out["ratio"] = ours["steps_per_s"] / peer["steps_per_s"]
+    out["ratio_unwrapped"] = ours["unwrapped_steps_per_s"] / peer["unwrapped_steps_per_s"]
+    return out
+
+
+def _print_single(r: dict) -> None:
+    print("\n### 1. Single env (gym.make, default wrappers)\n")
+    print("| env | steps/s | us/step | unwrapped steps/s | unwrapped us/step |")
+    print("|---|---:|---:|---:|---:|")
+    for env_id in ("VisionAvoid-v0", "Pendulum-v1"):
+        e = r[env_id]
+        print(
+            f"| {env_id} | {e['steps_per_s']:,.0f} | {e['us_per_step']:.1f} | "
+            f"{e['unwrapped_steps_per_s']:,.0f} | {e['unwrapped_us_per_step']:.1f} |"
+        )
+    print(
+        f"\nratio VisionAvoid-v0 / Pendulum-v1 = {r['ratio']:.3f} (target >= 0.5); "
+        f"unwrapped {r['ratio_unwrapped']:.3f}"
+    )
+
+
+# ---------------------------------------------------------------------------------- 2. vector env
+def vector_env_rate(env_id: str, num_envs: int, steps: int, repeats: int, warm_up: int) -> dict:
+    """Median env-steps/s of ``gym.make_vec(env_id, num_envs)`` (its vector entry point).
+
+    ``warm_up`` steps first, so that episodes have desynchronised (all sub-envs start together)
+    and autoresets run at their steady rate.
+    """
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    env.reset(seed=0)
+    for k in range(warm_up):
+        env.step(actions[k % steps])
+    reset_time = [0.0]
+    if hasattr(env, "_reset_one"):  # time the autoresets of VisionAvoidVectorEnv
+        reset_one = env._reset_one
+
+        def timed_reset(*args, **kwargs):
+            t0 = time.perf_counter()
+            result = reset_one(*args, **kwargs)
+            reset_time[0] += time.perf_counter() - t0
+            return result
+
+        env._reset_one = timed_reset
+    shares = []
+
+    def run() -> float:
+        reset_time[0] = 0.0
+        t0 = time.perf_counter()
+        for a in actions:
+            env.step(a)
+        elapsed = time.perf_counter() - t0
+        shares.append(reset_time[0] / elapsed)
+        return steps * num_envs / elapsed
+
+    rate = _median_rate(run, repeats)
+    env.close()
+    return {"env_steps_per_s": rate, "reset_share": statistics.median(shares[1:])}
+
+
+def vector_env(quick: bool, repeats: int) -> dict:
+    out = {}
+    warm_up = 100 if quick else 600  # random-action episodes last ~450 steps
+    for n in VECTOR_SIZES:
+        steps = max(50 if quick else 200, (3_000 if quick else 20_000) // n)
+        ours = vector_env_rate("VisionAvoid-v0", n, steps, repeats, warm_up)
+        cartpole = vector_env_rate("CartPole-v1", n, steps, repeats, warm_up)
+        out[str(n)] = {
+            "VisionAvoid-v0_env_steps_per_s": ours["env_steps_per_s"],
+            "VisionAvoid-v0_reset_share": ours["reset_share"],
+            "CartPoleVectorEnv_env_steps_per_s": cartpole["env_steps_per_s"],
+            "steps": steps,
+            "warm_up": warm_up,
+        }
+    return out
+
+
+def _print_vector(r: dict, pendulum: float | None) -> None:
+    print("\n### 2. Vector env (gym.make_vec, env-steps/s, autoresets included)\n")
+    print("| N | VisionAvoid-v0 | of it in resets | CartPoleVectorEnv | x Pendulum-v1 single |")
+    print("|---:|---:|---:|---:|---:|")
+    for n, e in r.items():
+        ours = e["VisionAvoid-v0_env_steps_per_s"]
+        times = f"{ours / pendulum:.1f}" if pendulum else "-"
+        print(
+            f"| {n} | {ours:,.0f} | {100 * e['VisionAvoid-v0_reset_share']:.0f}% | "
+            f"{e['CartPoleVectorEnv_env_steps_per_s']:,.0f} | {times} |"
+        )
+    print("\n(target at N = 1024: >= 15x Pendulum-v1's single-env steps/s)")
+
+
+# ---------------------------------------------------------------------------------- 3. reference agent
+#: Seeds of section 3 (noise and drop-out phase of the Sec. IV scenario); ``--quick`` uses the first.
+REFERENCE_SEEDS = (0, 1, 2)
+#: Parts of the reference agent timed in section 3 and what each covers (``owner.attribute``).
+REFERENCE_PARTS = {
+    "estimator": ("beliefs.observe", "beliefs.step", "beliefs.beliefs"),
+    "criterion": ("planner._violations", "planner._may_revert"),
+    "deformation": ("module.choose_window", "module.deform_path"),
+    "follower": ("follower.command", "follower.set_path"),
+}
+
+
+def _install_timers(owners: dict, totals: dict) -> list:
+    """Wrap every callable of :data:`REFERENCE_PARTS` so that its wall time adds to ``totals``.
+
+    ``owners`` maps ``beliefs``, ``planner``, ``follower`` to instances (the wrapper is set on the
+    instance) and ``module`` to :mod:`baselines.reference.planner` (its imported functions are
+    replaced). Returns ``(owner, name, original)`` for :func:`_remove_timers`. Parts do not nest.
+    """
+    installed = []
+    for part, targets in REFERENCE_PARTS.items():
+        for target in targets:
+            owner_key, name = target.split(".")
+            owner = owners[owner_key]
+            inner = getattr(owner, name)
+
+            def timed(*args, _inner=inner, _part=part, **kwargs):
+                t0 = time.perf_counter()
+                try:
+                    return _inner(*args, **kwargs)
+                finally:
+                    totals[_part] += time.perf_counter() - t0
+
+            installed.append((owner, name, owner.__dict__.get(name)))
+            setattr(owner, name, timed)
+    return installed
+
+
+def _remove_timers(installed: list) -> None:
+    for owner, name, original in reversed(installed):
+        if original is None:
+            delattr(owner, name)  # an instance attribute shadowing the class's method
+        else:
+            setattr(owner, name, original)
+
+
+def reference_episode(seed: int, totals: dict | None = None) -> dict:
+    """One Sec. IV episode of the reference agent at the default step, reset included in the wall
+    time; with ``totals`` (part -> seconds) the parts are timed too (small wrapper overhead)."""
+    from baselines.policy import make_policy
+    from baselines.reference import planner as planner_module
+
+    env = gym.make("VisionAvoidPaper-v0")
+    policy = make_policy("reference", env.unwrapped.config)
+    t0 = time.perf_counter()
+    observation, info = env.reset(seed=seed)
+    policy.reset(observation, info)
+    installed = []
+    if totals is not None:
+        owners = {
+            "beliefs": policy.estimates,
+            "planner": policy.planner,
+            "follower": policy.planner.follower,  # set_path keeps the same follower
+            "module": planner_module,
+        }
+        installed = _install_timers(owners, totals)
+    try:
+        while True:
+            observation, _, terminated, truncated, info = env.step(policy.act(observation))
+            if terminated or truncated:
+                break
+    finally:
+        _remove_timers(installed)
+    wall = time.perf_counter() - t0
+    diagnostics = policy.diagnostics()
+    deformations = sum(e["kind"].startswith("deform") for e in diagnostics["events"])
+    env.close()
+    return {
+        "sim_s": float(info["time"]),
+        "wall_s": wall,
+        "frames": int(round(info["time"] / env.unwrapped.config.dt)),
+        "deformations": deformations,
+        "replan_s": diagnostics["replan_time"],
+        "success": bool(info["is_success"]),
+    }
+
+
+def reference_agent(quick: bool, repeats: int) -> dict:
+    """Realtime factor of the reference agent on Sec. IV, shares of its parts, re-planning cost."""
+    seeds = REFERENCE_SEEDS[:1] if quick else REFERENCE_SEEDS
+    episodes: list[list[dict]] = []
+
+    def run() -> float:
+        episodes.append([reference_episode(seed) for seed in seeds])
+        return sum(e["sim_s"] for e in episodes[-1]) / sum(e["wall_s"] for e in episodes[-1])
+
+    rate = _median_rate(run, repeats)
+    timed = episodes[1:]  # after the warm-up
+    frames = sum(e["frames"] for e in timed[0])
+    wall = statistics.median(sum(e["wall_s"] for e in rep) for rep in timed)
+    deformations = sum(e["deformations"] for rep in timed for e in rep)
+    replan_s = sum(e["replan_s"] for rep in timed for e in rep)
+
+    totals = dict.fromkeys(REFERENCE_PARTS, 0.0)  # one more pass, with the parts timed
+    instrumented = [reference_episode(seed, totals) for seed in seeds]
+    instrumented_wall = sum(e["wall_s"] for e in instrumented)
+    shares = {part: t / instrumented_wall for part, t in totals.items()}
+    shares["env_and_rest"] = 1.0 - sum(shares.values())
+    return {
+        "env_id": "VisionAvoidPaper-v0",
+        "seeds": list(seeds),
+        "sim_s_per_wall_s": rate,
+        "us_per_frame": 1e6 * wall / frames,
+        "frames_per_repeat": frames,
+        "success": all(e["success"] for rep in timed for e in rep),
+        "share": shares,
+        "us_per_frame_part": {
+            part: 1e6 * t / sum(e["frames"] for e in instrumented) for part, t in totals.items()
+        },
+        "deformations_per_episode": deformations / (len(timed) * len(seeds)),
+        "ms_per_deformation": 1e3 * replan_s / max(deformations, 1),
+    }
+
+
+def _print_reference(r: dict) -> None:
+    print("\n### 3. Reference agent on Sec. IV (VisionAvoidPaper-v0, default step)\n")
+    print(
+        f"{r['sim_s_per_wall_s']:,.0f}x faster than simulated time (target >= 500x), "
+        f"{r['us_per_frame']:.0f} us per frame (env + agent), seeds {r['seeds']}\n"
+    )
+    print("| part | share of the episode | us/frame |\n|---|---:|---:|")
+    for part, share in r["share"].items():
+        us = r["us_per_frame_part"].get(part)
+        print(f"| {part} | {100 * share:.0f}% | {'-' if us is None else f'{us:.1f}'} |")
+    print(
+        f"\nre-planning: {r['deformations_per_episode']:.1f} deformations per episode, "
+        f"{r['ms_per_deformation']:.2f} ms each (shares from one extra pass with timers on "
+        f"the parts; their overhead lands in the parts)"
+    )
+
+
+# ---------------------------------------------------------------------------------- 4. PPO
+def _ppo_rate(make_env, policy: str, timesteps: int, repeats: int, ppo_kwargs: dict) -> float:
+    """Median SB3 PPO timesteps/s (``learn`` wall time) over fresh models on ``make_env()``."""
+    from stable_baselines3 import PPO
+
+    def run() -> float:
+        env = make_env()
+        model = PPO(policy, env, seed=0, device="cpu", **ppo_kwargs)
+        t0 = time.perf_counter()
+        model.learn(timesteps)
+        elapsed = time.perf_counter() - t0
+        env.close()
+        return timesteps / elapsed
+
+    return _median_rate(run, repeats)
+
+
+class _DictObservation(gym.ObservationWrapper):
+    """A Box observation as ``{"obs": ...}``: Pendulum through the Dict path VisionAvoid takes."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.observation_space = gym.spaces.Dict({"obs": env.observation_space})
+
+    def observation(self, observation):
+        return {"obs": observation}
+
+
+def _dict_pendulum():
+    return _DictObservation(gym.make("Pendulum-v1"))
+
+
+#: PPO runs of section 4: key -> (label, env, policy, vec env, n_envs).
+PPO_RUNS = {
+    "Pendulum-v1_dummy": ("Pendulum-v1", "Pendulum-v1", "MlpPolicy", "dummy", 8),
+    "Pendulum-v1_dict_dummy": (
+        "Pendulum-v1 as a Dict observation",
+        _dict_pendulum,
+        "MultiInputPolicy",
+        "dummy",
+        8,
+    ),
+    "VisionAvoid-v0_dummy": ("VisionAvoid-v0", "VisionAvoid-v0", "MultiInputPolicy", "dummy", 8),
+    "VisionAvoid-v0_batched": (
+        "VisionAvoid-v0",
+        "VisionAvoid-v0",
+        "MultiInputPolicy",
+        "batched",
+        8,
+    ),
+    "VisionAvoid-v0_dummy_64": (
+        "VisionAvoid-v0",
+        "VisionAvoid-v0",
+        "MultiInputPolicy",
+        "dummy",
+        64,
+    ),
+    "VisionAvoid-v0_batched_64": (
+        "VisionAvoid-v0",
+        "VisionAvoid-v0",
+        "MultiInputPolicy",
+        "batched",
+        64,
+    ),
+}
+
+
+def ppo(quick: bool, repeats: int) -> dict:
+    """PPO timesteps/s; the same hyperparameters everywhere, 1024 env steps per update."""
+    import torch
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from baselines.learned.sb3_vec import make_batched_vec_env
+
+    torch.set_num_threads(1)
+    timesteps = 2_048 if quick else 8_192
+    out = {"timesteps": timesteps, "batch_size": 256, "n_epochs": 4, "net_arch": "64-64"}
+    for key, (_, env_id, policy, vec, n) in PPO_RUNS.items():
+        if vec == "batched":
+            make = lambda env_id=env_id, n=n: make_batched_vec_env(env_id, n_envs=n, seed=0)  # noqa: E731
+        else:
+            make = lambda env_id=env_id, n=n: make_vec_env(  # noqa: E731
+                env_id, n_envs=n, seed=0, vec_env_cls=DummyVecEnv
+            )
+        kwargs = {"n_steps": 1024 // n, "batch_size": 256, "n_epochs": 4}
+        out[key] = _ppo_rate(make, policy, timesteps, repeats, kwargs)
+    out["ratio"] = out["VisionAvoid-v0_dummy"] / out["Pendulum-v1_dummy"]
+    out["ratio_like_for_like"] = out["VisionAvoid-v0_dummy"] / out["Pendulum-v1_dict_dummy"]
+    out["batched_speedup_64"] = out["VisionAvoid-v0_batched_64"] / out["VisionAvoid-v0_dummy_64"]
+    return out
+
+
+def _print_ppo(r: dict) -> None:
+    print("\n### 4. SB3 PPO timesteps/s (one torch thread)\n")
+    print("| env | policy | vec env | timesteps/s |\n|---|---|---|---:|")
+    for key, (label, _, policy, vec, n) in PPO_RUNS.items():
+        kind = "DummyVecEnv" if vec == "dummy" else "batched adapter"
+        print(f"| {label} | {policy} | {kind} x {n} | {r[key]:,.0f} |")
+    print(
+        f"\nratio VisionAvoid / Pendulum = {r['ratio']:.3f} (target >= 0.7); like for like "
+        f"(both Dict observations, MultiInputPolicy) {r['ratio_like_for_like']:.3f}; batched / "
+        f"dummy at 64 envs = {r['batched_speedup_64']:.2f} (target > 1). The same "
+        f"hyperparameters throughout: 1024 env steps per update (n_steps = 1024 / n_envs), "
+        f"batch {r['batch_size']}, {r['n_epochs']} epochs, SB3's default {r['net_arch']} MLP, "
+        f"{r['timesteps']} timesteps per run."
+    )
+
+
+# ---------------------------------------------------------------------------------- 5. memory
+_MEMORY_PROBE = textwrap.dedent(
+    """
+    import json, resource, sys, tracemalloc
+    import numpy as np, gymnasium as gym, vision_avoid_env
+
+    def peak_rss_mb():
+        # VmHWM: this process's high-water mark (ru_maxrss may carry the parent's over fork)
+        try:
+            with open("/proc/self/status") as f:
+                return next(int(l.split()[1]) for l in f if l.startswith("VmHWM")) / 1024
+        except (OSError, StopIteration):
+            return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+    base = peak_rss_mb()
+    tracemalloc.start()
+    env = gym.make_vec("VisionAvoid-v0", num_envs=int(sys.argv[1]))
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    for _ in range(int(sys.argv[2])):
+        env.step(env.action_space.sample())
+    peak = tracemalloc.get_traced_memory()[1]
+    print(json.dumps({"peak_rss_mb": peak_rss_mb(), "rss_after_imports_mb": base,
+                      "tracemalloc_peak_mb": peak / 2**20,
+                      "path_tables_mb": env._tables.nbytes / 2**20}))
+    """
+)
+
+
+def memory(quick: bool, repeats: int, num_envs: int = 1024) -> dict:
+    """Peak memory of a ``num_envs`` vector env stepped a while, in a fresh process."""
+    steps = 50 if quick else 500
+    result = subprocess.run(
+        [sys.executable, "-c", _MEMORY_PROBE, str(num_envs), str(steps)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    out = json.loads(result.stdout)
+    out["growth_mb"] = out["peak_rss_mb"] - out["rss_after_imports_mb"]
+    out.update(num_envs=num_envs, steps=steps)
+    return out
+
+
+def _print_memory(r: dict) -> None:
+    print(f"\n### 5. Memory of the {r['num_envs']}-env vector env ({r['steps']} steps)\n")
+    print(
+        f"peak RSS {r['peak_rss_mb']:.0f} MB ({r['rss_after_imports_mb']:.0f} MB after imports, "
+        f"so {r['growth_mb']:.0f} MB for the env; target < 500 MB); numpy and Python "
+        f"allocations peak at {r['tracemalloc_peak_mb']:.0f} MB, of which the padded path "
+        f"tables {r['path_tables_mb']:.0f} MB"
+    )
+
+
+# ---------------------------------------------------------------------------------- main
+#: Section number -> (JSON key, measure, print).
+SECTIONS = {
+    1: ("single_env", single_env, _print_single),
+    2: ("vector_env", vector_env, None),
+    3: ("reference_agent", reference_agent, _print_reference),
+    4: ("ppo", ppo, _print_ppo),
+    5: ("memory", memory, _print_memory),
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``vision-avoid bench`` (and of ``scripts/benchmark_speed.py``)."""
+    parser.add_argument("--quick", action="store_true", help="short runs (a smoke test)")
+    parser.add_argument("--repeats", type=int, default=3, help="timed runs per figure (median)")
+    parser.add_argument(
+        "--sections",
+        type=int,
+        nargs="+",
+        default=sorted(SECTIONS),
+        choices=sorted(SECTIONS),
+        help="sections to run (default: all)",
+    )
+    parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
+
+
+def benchmark(args) -> dict:
+    """Run the sections of ``args``, print their tables, write the JSON if asked; the results."""
+    if args.repeats < 1:
+        raise ValueError("--repeats must be positive")
+    result = {
+        "repeats": args.repeats,
+        "quick": args.quick,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "gymnasium": gym.__version__,
+        "cpu_count": os.cpu_count(),
+    }
+    for number in args.sections:
+        key, measure, show = SECTIONS[number]
+        t0 = time.perf_counter()
+        result[key] = measure(args.quick, args.repeats)
+        result[key]["wall_s"] = time.perf_counter() - t0
+        if show is not None:
+            show(result[key])
+        else:  # the vector table quotes Pendulum's single-env rate when section 1 ran
+            pendulum = result.get("single_env", {}).get("Pendulum-v1", {}).get("steps_per_s")
+            sizes = {k: v for k, v in result[key].items() if k != "wall_s"}
+            if pendulum:
+                for e in sizes.values():
+                    e["x_pendulum_single"] = e["VisionAvoid-v0_env_steps_per_s"] / pendulum
+            _print_vector(sizes, pendulum)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = args.out.with_suffix(args.out.suffix + ".tmp")
+        tmp.write_text(json.dumps(result, indent=2))
+        tmp.replace(args.out)
+    return result
+
+
+def run(args) -> int:
+    """``vision-avoid bench``."""
+    benchmark(args)
+    return 0
+
+
+def main(argv=None) -> dict:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the benchmark and return its results."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    if args.repeats < 1:
+        parser.error("--repeats must be positive")
+    return benchmark(args)
