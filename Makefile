@@ -25,7 +25,7 @@ $(VENV)/.installed-dev: $(VENV)/.installed-base
 
 # The baseline comparison on its default grid (every available baseline, suites standard and paper).
 demo: $(VENV)/.installed-base
-	$(VENV)/bin/vision-avoid compare --episodes 30 --workers 2 --out results/demo
+	$(VENV)/bin/vision-avoid compare --episodes 20 --workers 2 --out results/demo
 
 test: $(VENV)/.installed-dev
 	$(PY) -m pytest -q

@@ -99,3 +99,19 @@ register_policy(
     _oracle,
     "PRIVILEGED: the reference planner fed by true obstacles in range (upper bound)",
 )
+
+
+def _learned(name: str):
+    def factory(config: EnvConfig, seed: int = 0, **kwargs):
+        from .learned.loading import load_shipped_policy
+
+        return load_shipped_policy(name, config, **kwargs)
+
+    return factory
+
+
+# Learned agents (SB3): the models shipped in baselines/models/<name>/, loaded on first use.
+from .learned.loading import SHIPPED_MODELS  # noqa: E402
+
+for _name, (_, _, _description) in SHIPPED_MODELS.items():
+    register_policy(_name, _learned(_name), _description)

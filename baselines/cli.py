@@ -18,6 +18,10 @@ COMMANDS = {
     "reproduce": ("baselines.reproduce", "run the paper's Sec. IV scenario and draw Fig. 3"),
     "evaluate": ("baselines.evaluate_cmd", "evaluate one policy on one suite, write the results"),
     "compare": ("baselines.compare_cmd", "compare policies on suites: tables, summary, plots"),
+    "train": (
+        "baselines.learned.train_cmd",
+        "train a learned baseline (SB3: ppo, sac, td3, recurrent-ppo)",
+    ),
     "estimators": ("baselines.estimators_cmd", "fast estimator versus EKF shoot-out, with plots"),
     "bench": ("baselines.bench_cmd", "speed benchmark: env, vector env, agent, PPO, memory"),
 }

@@ -10,9 +10,9 @@ cell, rates and means with 95% intervals), ``summary.json`` (every cell's summar
 :mod:`baselines.plots`:
 ``rates.png``, ``tradeoff.png`` (when ``reference-<policy>`` variants are in the grid),
 ``gallery_<suite>.png`` (first episode of each policy) and ``estimator_error.png`` (when an agent
-reports estimates). It prints the Markdown table. Defaults: every registered policy except the
-learned ones (:data:`LEARNED_POLICIES`), suites ``standard`` and ``paper``, each suite's own episode
-count.
+reports estimates). It prints the Markdown table. Defaults: every registered policy (learned ones,
+:data:`LEARNED_POLICIES`, where their model is shipped), suites ``standard`` and ``paper``, each
+suite's own episode count.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from .io import atomic_write_text, prepare_out_dir, write_csv, write_json, write
 from .policy import available_policies
 from .suites import check_seed_range, get_suite, load_suites
 
-#: Registry names of the learned agents, left out of the default grid.
+#: Registry names of the learned agents, in the default grid only when their model is shipped.
 LEARNED_POLICIES = ("ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid")
 #: Suites of the default grid.
 DEFAULT_SUITES = ("standard", "paper")
@@ -50,14 +50,22 @@ _METRICS = (
 
 
 def default_policies() -> list[str]:
-    """Every registered policy except the learned ones."""
-    return [name for name in available_policies() if name not in LEARNED_POLICIES]
+    """Every registered policy, the learned ones only where their model is shipped."""
+    from .learned.loading import MODELS_DIR
+
+    return [
+        name
+        for name in available_policies()
+        if name not in LEARNED_POLICIES or (MODELS_DIR / name / "model.zip").is_file()
+    ]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The flags of ``compare``."""
     parser.add_argument(
-        "--policies", default=None, help="comma-separated policy names (default: all non-learned)"
+        "--policies",
+        default=None,
+        help="comma-separated policy names (default: every registered one, learned ones if shipped)",
     )
     parser.add_argument(
         "--suites",

@@ -97,29 +97,34 @@ CONFIDENCE = 0.95
 
 # ---------------------------------------------------------------------------------- policies
 def check_policy(name_or_path: str) -> str:
-    """Validate a ``--policy`` value without building it; return it.
+    """Validate a ``--policy`` value without running it; return it.
 
-    A registered name is accepted. An existing file is meant for the learned agents' model loading,
-    which is not available yet (one-line error until it lands). Anything else is an unknown policy.
+    A registered name is accepted; an existing path must be a trained model (a training output
+    folder or a model ``.zip`` in one, see :func:`baselines.learned.loading.model_files`), else a
+    one-line error. Anything else is an unknown policy.
     """
     names = available_policies()
     if name_or_path in names:
         return name_or_path
     if os.path.exists(name_or_path):
-        raise ValueError(
-            f"'{name_or_path}' is a path, but loading learned models from a path is not available "
-            f"yet; use a registered policy ({', '.join(names)})"
-        )
+        from .learned.loading import model_files
+
+        model_files(name_or_path)
+        return name_or_path
     raise ValueError(f"unknown policy '{name_or_path}' (available: {', '.join(names)})")
 
 
 def resolve_policy(name_or_path: str, config: EnvConfig, seed: int = 0, **kwargs) -> Policy:
-    """The policy for a registry name (or, once learned agents land, a model path), built for ``config``.
+    """The policy for a registry name or a trained model's path, built for ``config``.
 
-    ``kwargs`` go to the policy's factory. This is the one hook where model paths will be resolved;
-    see :func:`check_policy`.
+    ``kwargs`` go to a registered policy's factory. Model files are pickles: they execute code when
+    loaded, so only paths the user names (or the shipped models) are ever loaded.
     """
-    return make_policy(check_policy(name_or_path), config, seed=seed, **kwargs)
+    if check_policy(name_or_path) in available_policies():
+        return make_policy(name_or_path, config, seed=seed, **kwargs)
+    from .learned.loading import load_learned_policy
+
+    return load_learned_policy(name_or_path, config)
 
 
 # ---------------------------------------------------------------------------------- one episode

@@ -131,7 +131,7 @@ def test_evaluate_unwritable_out_dir_and_model_path(tmp_path, capsys):
     argv = ["evaluate", "--policy", str(model), "--suite", "standard", "--out", str(tmp_path / "o")]
     assert cli.main(argv) == 2
     err = capsys.readouterr().err.strip()
-    assert "learned models from a path is not available yet" in err and "\n" not in err
+    assert "no run.json next to" in err and "\n" not in err
 
 
 def test_unknown_flag_and_non_integer_exit_2(tmp_path, capsys):
@@ -231,7 +231,10 @@ def test_compare_bad_input_is_one_line_exit_2(tmp_path, capsys, extra, match):
     assert not (tmp_path / "o").exists()
 
 
-def test_default_policies_leave_out_learned_agents():
-    names = default_policies()
-    assert {"naive", "random"} <= set(names)
-    assert not set(names) & set(LEARNED_POLICIES)
+def test_default_policies_take_learned_agents_only_when_shipped():
+    from baselines.learned.loading import MODELS_DIR
+
+    names = set(default_policies())
+    assert {"naive", "random", "reference", "oracle", "ekf"} <= names
+    for name in LEARNED_POLICIES:
+        assert (name in names) == (MODELS_DIR / name / "model.zip").is_file(), name

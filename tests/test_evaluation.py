@@ -227,13 +227,17 @@ def test_failures_name_the_episode():
 
 
 def test_check_policy(tmp_path):
+    from baselines.learned.loading import MODELS_DIR
+
     assert check_policy("naive") == "naive"
     with pytest.raises(ValueError, match="unknown policy 'nope'.*naive"):
         check_policy("nope")
     model = tmp_path / "model.zip"
     model.write_bytes(b"x")
-    with pytest.raises(ValueError, match="learned models from a path is not available yet"):
+    with pytest.raises(ValueError, match="no run.json next to"):
         check_policy(str(model))
+    shipped = str(MODELS_DIR / "ppo-hybrid")
+    assert check_policy(shipped) == shipped
 
 
 def hand_rows():

@@ -1,0 +1,22 @@
+# TD3 (Stable-Baselines3) on VisionAvoid, in rl-zoo3's hyperparameter format (one entry per env id).
+#   vision-avoid train --algo td3 --out runs/td3
+#   python -m rl_zoo3.train --algo td3 --env VisionAvoid-v0 --gym-packages vision_avoid_env -conf configs/train/td3.yaml
+VisionAvoid-v0: &td3
+  n_envs: 1
+  n_timesteps: !!float 1e5
+  policy: MultiInputPolicy
+  env_wrapper:
+    - baselines.learned.wrappers.FrameStack: {n_frames: 4, stride: 5}
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  buffer_size: 150000
+  learning_starts: 5000
+  batch_size: 256
+  gamma: 0.99
+  learning_rate: !!float 1e-3
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: normal
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+VisionAvoidPaper-v0: *td3
