@@ -58,7 +58,7 @@ from vision_avoid_env.unicycle import wrap_angle
 
 from .reference.bounds import danger_radius
 from .reference.follower import FollowerGains
-from .reference.planner import Belief
+from .reference.planner import Belief, forget_passed
 from .reference.policy import PlannerPolicy
 
 #: Danger-radius policies of the EKF agent (see :class:`EkfBeliefs`).
@@ -466,19 +466,7 @@ class EkfBeliefs:
             self.r_d = np.full(self.n, math.inf)
             self.l_hat = np.full(self.n, math.nan)
             self.z_hat = np.full(self.n, math.nan)
-        self._forget(x, y, psi)
-
-    def _forget(self, x: float, y: float, psi: float) -> None:
-        """Drop released beliefs that are out of sensor range and not ahead of the robot."""
-        rs = self.config.camera.sensor_range
-        for key in list(self.released):
-            c = self.released[key].centre
-            dx, dy = c[0] - x, c[1] - y
-            if (
-                math.hypot(dx, dy) > rs + self.released[key].r_d
-                and dx * math.cos(psi) + dy * math.sin(psi) < 0
-            ):
-                del self.released[key]
+        forget_passed(self.released, x, y, psi, self.config.camera.sensor_range)
 
     def step(self, camera: np.ndarray, v: float, r_cmd: float) -> None:
         """Nothing to predict: the obstacle is static and the next update charges the process noise."""

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
 
-from vision_avoid_env.config import ConfigError, EnvConfig, make_config
+from vision_avoid_env.config import ConfigError, EnvConfig, make_config, read_yaml
 
 #: Scenario seeds below this are reserved for training (the learned agents).
 TRAINING_SEED_LIMIT = 1_000_000
@@ -152,20 +152,7 @@ def parse_suites(data) -> dict[str, Suite]:
 
 def load_suites(path: str | FilePath = DEFAULT_SUITES_FILE) -> dict[str, Suite]:
     """Load and validate a suites YAML file (default: the project's ``configs/suites.yaml``)."""
-    import yaml
-
-    path = FilePath(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read suites file '{path}': {exc.strerror or exc}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"malformed YAML in '{path}'{where}") from None
-    return parse_suites(data)
+    return parse_suites(read_yaml(path, "suites"))
 
 
 def get_suite(name: str, suites: Mapping[str, Suite] | None = None) -> Suite:

@@ -386,21 +386,26 @@ def make_config(overrides: Mapping | EnvConfig | None = None, **kwargs) -> EnvCo
     return cfg
 
 
-def load_config(path: str | FilePath, **overrides) -> EnvConfig:
-    """Load a YAML preset (e.g. ``configs/env/paper.yaml``) through the same validation."""
+def read_yaml(path: str | FilePath, what: str = "config"):
+    """The parsed content of a YAML file; a one-line :class:`ConfigError` if unreadable or malformed."""
     import yaml
 
     path = FilePath(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ConfigError(f"cannot read config file '{path}': {exc.strerror or exc}") from None
+        raise ConfigError(f"cannot read {what} file '{path}': {exc.strerror or exc}") from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ConfigError(f"malformed YAML in '{path}'{where}") from None
+
+
+def load_config(path: str | FilePath, **overrides) -> EnvConfig:
+    """Load a YAML preset (e.g. ``configs/env/paper.yaml``) through the same validation."""
+    data = read_yaml(path)
     if data is None:
         data = {}
     if not isinstance(data, Mapping):

@@ -92,6 +92,16 @@ class PlannerSettings:
             raise ValueError(f"criterion must be 'path' or 'literal', got {self.criterion!r}")
 
 
+def forget_passed(released: dict, x: float, y: float, psi: float, sensor_range: float) -> None:
+    """Drop remembered beliefs (in place) whose disc is out of sensor range and not ahead of the robot."""
+    c, s = math.cos(psi), math.sin(psi)
+    for key in list(released):
+        belief = released[key]
+        dx, dy = belief.centre[0] - x, belief.centre[1] - y
+        if math.hypot(dx, dy) > sensor_range + belief.r_d and dx * c + dy * s < 0:
+            del released[key]
+
+
 class Planner:
     """Criterion, deformation, revert and following on top of obstacle beliefs (module docstring)."""
 

@@ -29,7 +29,7 @@ from ..policy import BasePolicy, action_from_inputs
 from .bounds import d_omega, danger_radius, gamma_1, gamma_2, gamma_c, mu_omega
 from .estimator import CAMERA_20HZ_GAINS, PAPER_GAINS, EstimatorGains, FastEstimatorBank, regressor
 from .follower import FollowerGains
-from .planner import Belief, Planner, PlannerSettings
+from .planner import Belief, Planner, PlannerSettings, forget_passed
 
 #: Named estimator gain settings (the README's estimator table is the evidence for the default).
 GAINS = {"paper": PAPER_GAINS, "camera-20hz": CAMERA_20HZ_GAINS}
@@ -114,7 +114,9 @@ class FastEstimatorBeliefs:
         measured = s > 0.5
         bound = measured | (age > 0.0)
         if not (bound.any() or self.prev_bound.any()):
-            self._forget(x, y, psi)  # nothing tracked: only the remembered beliefs age out
+            forget_passed(
+                self.released, x, y, psi, self.config.camera.sensor_range
+            )  # nothing tracked: only the remembered beliefs age out
             return
         fresh = bound & (~self.prev_bound | (age < self.prev_age))
         for i in np.flatnonzero((fresh | (~bound & self.prev_bound)) & self.has_estimate):
@@ -146,7 +148,7 @@ class FastEstimatorBeliefs:
             self.z_hat[upd] = z_hat[upd]
             self.has_estimate |= upd
         self.l_hat = np.where(bound, l_hat, math.nan)
-        self._forget(x, y, psi)
+        forget_passed(self.released, x, y, psi, self.config.camera.sensor_range)
 
     def _danger_radius(self, l_hat: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
         """``R_d_hat`` per slot. Eq. (31) (policies ``paper``, ``guaranteed_min``) is Proposition 1's bound
@@ -179,18 +181,6 @@ class FastEstimatorBeliefs:
         weighted = self.weight > 0.0
         fused = self.weighted_theta / np.where(weighted, self.weight, 1.0)
         return 1.0 / np.where(weighted, fused, theta)
-
-    def _forget(self, x: float, y: float, psi: float) -> None:
-        """Drop released beliefs that are out of sensor range and not ahead of the robot."""
-        rs = self.config.camera.sensor_range
-        for key in list(self.released):
-            c = self.released[key].centre
-            dx, dy = c[0] - x, c[1] - y
-            if (
-                math.hypot(dx, dy) > rs + self.released[key].r_d
-                and dx * math.cos(psi) + dy * math.sin(psi) < 0
-            ):
-                del self.released[key]
 
     def step(self, camera: np.ndarray, v: float, r_cmd: float) -> None:
         """Advance the estimators over the coming frame with the commanded yaw rate held."""
