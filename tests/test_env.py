@@ -176,3 +176,33 @@ def test_renders_headless_rgb_array():
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 5  # something was drawn
     env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_save_and_restore_continue_bit_for_bit(env_id):
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=4)
+    actions = np.random.default_rng(1).uniform(-1, 1, (200, 2)).astype(np.float32)
+    for a in actions[:50]:
+        env.step(a)
+    snapshot = env.get_state()
+
+    def rollout():
+        out = []
+        for a in actions[50:]:
+            obs, reward, terminated, truncated, info = env.step(a)
+            out.append(
+                (np.concatenate(list(obs.values())).tobytes(), reward, terminated, truncated)
+            )
+            if terminated or truncated:
+                env.reset()
+        return out
+
+    first = rollout()
+    env.set_state(snapshot)
+    assert rollout() == first
+    other = gym.make(env_id, dt=0.1).unwrapped
+    with pytest.raises(ValueError, match="another configuration"):
+        other.set_state(snapshot)
+    with pytest.raises(ValueError, match="not an env state snapshot"):
+        env.set_state(b"garbage")

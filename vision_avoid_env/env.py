@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import pickle
 from collections.abc import Mapping
 
 import gymnasium as gym
@@ -365,6 +366,24 @@ class VisionAvoidEnv(gym.Env):
 
             self._renderer = Renderer(self.render_mode, self.metadata["render_fps"])
         return self._renderer.draw(self)
+
+    # ------------------------------------------------------------------ save and restore
+    def get_state(self) -> bytes:
+        """A snapshot of the whole simulation (pose, time, scenario, camera, drop-out and track-slot
+        state, the random generator): :meth:`set_state` on it continues bit for bit from here."""
+        return pickle.dumps({k: v for k, v in self.__dict__.items() if k != "_renderer"})
+
+    def set_state(self, state: bytes) -> None:
+        """Restore a snapshot of :meth:`get_state` (of an env with the same configuration)."""
+        try:
+            saved = pickle.loads(state)
+        except Exception as exc:  # noqa: BLE001 - any unpickling failure is one bad-input error
+            raise ValueError(f"not an env state snapshot ({type(exc).__name__})") from None
+        if not isinstance(saved, dict) or saved.get("config") != self.config:
+            raise ValueError("the snapshot is of an env with another configuration")
+        renderer = self._renderer
+        self.__dict__.update(saved)
+        self._renderer = renderer
 
     def close(self):
         if self._renderer is not None:

@@ -350,11 +350,16 @@ class PathTable:
     """
 
     def __init__(self, path: Path):
+        self.path = path
         self.ex_array, self.ey_array, self.inv_len2_array = _segment_tables(path)
         self.length, self.ds, self.last = path.length, path.ds, path.x.size - 2
         self.x, self.y, self.psi = (memoryview(a) for a in (path.x, path.y, path.psi))
         self.ex, self.ey = memoryview(self.ex_array), memoryview(self.ey_array)
         self.inv_len2 = memoryview(self.inv_len2_array)
+
+    def __reduce__(self):
+        # Memoryviews do not pickle; the tables are a deterministic function of the path.
+        return (PathTable, (self.path,))
 
     def track(self, x: float, y: float, s: float) -> tuple[float, float, float]:
         """``(s, cross_track, heading)`` of the projection of ``(x, y)`` tracked from abscissa ``s``."""
