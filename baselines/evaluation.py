@@ -356,15 +356,15 @@ def run_task(task: EpisodeTask) -> EpisodeResult:
     """Run one :class:`EpisodeTask` (in any process); the row gets the task's episode index."""
     env_config = make_config(task.env)
     agent_config = env_config.replace(**task.agent)
+    where = f"policy '{task.policy}' on suite '{task.suite}', seed {task.seed}"
     try:
         result = run_episode(
             task.policy, env_config, task.seed, agent_config, keep_trajectory=task.keep_trajectory
         )
+    except ValueError as exc:  # bad input (e.g. a corrupt model file): one line, no traceback
+        raise ValueError(f"{where}: {exc}") from None
     except Exception as exc:
-        raise RuntimeError(
-            f"policy '{task.policy}' on suite '{task.suite}', seed {task.seed} failed: "
-            f"{type(exc).__name__}: {exc}"
-        ) from exc
+        raise RuntimeError(f"{where} failed: {type(exc).__name__}: {exc}") from exc
     result.metrics["episode"] = task.episode
     return result
 

@@ -1,9 +1,11 @@
 """Every kind of bad input gets one clear line (CLI: exit code 2, no traceback) and writes nothing."""
 
+import numpy as np
 import pytest
 
 from baselines.cli import main
 from vision_avoid_env.config import ConfigError, load_config, make_config
+from vision_avoid_env.env import VisionAvoidEnv
 
 CLI_CASES = [
     (["evaluate", "--policy", "nope", "--suite", "standard"], "unknown policy 'nope'"),
@@ -95,3 +97,51 @@ def test_yaml_file_errors(tmp_path):
     tabs.write_text("camera:\n\tfov_deg: 60\n")
     with pytest.raises(ConfigError, match="malformed YAML"):
         load_config(tabs)
+
+
+def _model_dir(tmp_path, corrupt: str):
+    """A copy of a shipped model's run folder with one file damaged."""
+    import shutil
+
+    from baselines.learned.loading import MODELS_DIR
+
+    folder = tmp_path / f"model-{corrupt}"
+    shutil.copytree(MODELS_DIR / "ppo", folder)
+    if corrupt == "missing":
+        (folder / "model.zip").unlink()
+    elif corrupt == "truncated":
+        data = (folder / "model.zip").read_bytes()
+        (folder / "model.zip").write_bytes(data[: len(data) // 3])
+    elif corrupt == "wrong-env":
+        run = (folder / "run.json").read_text().replace("VisionAvoid-v0", "Pendulum-v1")
+        (folder / "run.json").write_text(run)
+    return folder
+
+
+@pytest.mark.parametrize("corrupt, message", [("missing", "no model.zip"), ("truncated", "cannot load"),
+                                              ("wrong-env", "Pendulum-v1")])  # fmt: skip
+def test_bad_model_files_give_one_line(corrupt, message, tmp_path, capsys):
+    folder = _model_dir(tmp_path, corrupt)
+    args = ["evaluate", "--policy", str(folder), "--suite", "standard", "--episodes", "1"]
+    assert main([*args, "--out", str(tmp_path / "out")]) == 2
+    err = _one_line_error(capsys).splitlines()[-1]  # after the progress bar, if any
+    assert err.startswith("vision-avoid evaluate: error:") and message in err, err
+    assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_bad_training_algorithm(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "--algo", "a2c", "--out", str(tmp_path / "run")])
+    assert exc.value.code == 2 and "invalid choice" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("action", [[np.nan, 0.0], [0.0, np.inf], [-np.inf, 1.0]])
+def test_non_finite_actions_raise_and_leave_the_state(action):
+    env = VisionAvoidEnv()
+    env.reset(seed=0)
+    before = env.get_state()
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array(action, dtype=np.float32))
+    after = VisionAvoidEnv()
+    after.set_state(before)
+    assert (after._x, after._y, after._t) == (env._x, env._y, env._t)
