@@ -59,7 +59,7 @@ from vision_avoid_env.unicycle import wrap_angle
 from .reference.bounds import danger_radius
 from .reference.follower import FollowerGains
 from .reference.planner import Belief, forget_passed
-from .reference.policy import PlannerPolicy
+from .reference.policy import PlannerPolicy, slot_beliefs
 
 #: Danger-radius policies of the EKF agent (see :class:`EkfBeliefs`).
 EKF_DANGER_RADIUS_POLICIES = ("worst_case", "estimate", "sigma")
@@ -473,12 +473,7 @@ class EkfBeliefs:
 
     def beliefs(self, ready: np.ndarray) -> dict:
         """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""
-        out = dict(self.released)
-        for i in np.flatnonzero(self.has_estimate & ready):
-            out[(int(i), int(self.generation[i]))] = Belief(
-                self.centre[i], float(self.r_d[i]), True, 0.0
-            )
-        return out
+        return slot_beliefs(self, ready)
 
 
 class EkfPolicy(PlannerPolicy):

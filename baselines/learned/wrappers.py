@@ -185,16 +185,9 @@ class HybridEstimatesTransform(ObservationTransform):
 
     def diagnostics(self) -> dict:
         """The estimator's per-slot beliefs in the harness's format (``l_hat``, ``z_hat``, ...)."""
-        est = self.beliefs
-        return {
-            "estimates": {
-                "l_hat": est.l_hat.copy(),
-                "z_hat": est.z_hat.copy(),
-                "centre_hat": est.centre.copy(),
-                "r_d_hat": est.r_d.copy(),
-                "valid": est.has_estimate.copy(),
-            }
-        }
+        from ..reference.policy import estimates_table
+
+        return {"estimates": estimates_table(self.beliefs)}
 
 
 class TransformWrapper(gym.Wrapper):

@@ -62,6 +62,28 @@ def _with_priors(gains: EstimatorGains, config: EnvConfig) -> EstimatorGains:
     )
 
 
+def slot_beliefs(layer, ready: np.ndarray) -> dict:
+    """A belief layer's beliefs: its remembered ones plus every slot with an estimate that is
+    ``ready`` (tracked long enough), keyed by ``(slot, generation)``."""
+    out = dict(layer.released)
+    for i in np.flatnonzero(layer.has_estimate & ready):
+        out[(int(i), int(layer.generation[i]))] = Belief(
+            layer.centre[i], float(layer.r_d[i]), True, 0.0
+        )
+    return out
+
+
+def estimates_table(layer) -> dict:
+    """A belief layer's per-slot estimates in the harness's ``diagnostics()["estimates"]`` format."""
+    return {
+        "l_hat": layer.l_hat.copy(),
+        "z_hat": layer.z_hat.copy(),
+        "centre_hat": layer.centre.copy(),
+        "r_d_hat": layer.r_d.copy(),
+        "valid": layer.has_estimate.copy(),
+    }
+
+
 class FastEstimatorBeliefs:
     """Per-slot fast estimators turned into obstacle beliefs (centre, danger radius)."""
 
@@ -191,12 +213,7 @@ class FastEstimatorBeliefs:
 
     def beliefs(self, ready: np.ndarray) -> dict:
         """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""
-        out = dict(self.released)
-        for i in np.flatnonzero(self.has_estimate & ready):
-            out[(int(i), int(self.generation[i]))] = Belief(
-                self.centre[i], float(self.r_d[i]), True, 0.0
-            )
-        return out
+        return slot_beliefs(self, ready)
 
 
 class PlannerPolicy(BasePolicy):
@@ -258,13 +275,7 @@ class PlannerPolicy(BasePolicy):
         (follower errors of Fig. 3b)."""
         est, follower = self.estimates, self.planner.follower
         return {
-            "estimates": {
-                "l_hat": est.l_hat.copy(),
-                "z_hat": est.z_hat.copy(),
-                "centre_hat": est.centre.copy(),
-                "r_d_hat": est.r_d.copy(),
-                "valid": est.has_estimate.copy(),
-            },
+            "estimates": estimates_table(est),
             "path": self.planner.path,
             "events": list(self.planner.events),
             "trace": {
