@@ -51,8 +51,9 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure
 
-from vision_avoid_env.camera import apply_noise, make_dropout, true_angles
+from vision_avoid_env.camera import apply_noise, true_angles
 from vision_avoid_env.config import EnvConfig, make_config
+from vision_avoid_env.dropout import make_dropout
 from vision_avoid_env.unicycle import arc_step
 
 from .cli import UsageError
@@ -70,7 +71,7 @@ SIZES = (0.5, 1.0, 2.0)
 GAPS = (0.5, 1.5)
 #: Relative noise levels (uniform multiplicative, Sec. IV's model).
 NOISE_LEVELS = (0.0, 0.01, 0.05)
-#: Drop-out models (``vision_avoid_env.camera.make_dropout`` kinds, env default parameters).
+#: Drop-out models (``vision_avoid_env.dropout.make_dropout`` kinds, env default parameters).
 DROPOUTS = ("none", "periodic", "markov")
 #: Estimators compared (module docstring).
 ESTIMATORS = ("fast-paper", "fast-20hz", "fast-fused", "ekf")

@@ -37,7 +37,8 @@ import time
 import numpy as np
 
 from baselines.reference.estimator import PAPER_GAINS, EstimatorGains, FastEstimatorBank
-from vision_avoid_env.camera import PeriodicDropout, apply_noise, true_angles
+from vision_avoid_env.camera import apply_noise, true_angles
+from vision_avoid_env.dropout import PeriodicDropout
 
 SENSOR_RANGE = 5.0  # m, Sec. IV's R_s
 SPEED = 1.0  # m/s, Sec. IV's desired speed

@@ -25,7 +25,8 @@ from baselines.reference.bounds import (
     theorem1,
 )
 from baselines.reference.estimator import PAPER_GAINS, FastEstimatorBank, regressor
-from vision_avoid_env.camera import PeriodicDropout, true_angles
+from vision_avoid_env.camera import true_angles
+from vision_avoid_env.dropout import PeriodicDropout
 
 
 def l1_norm_numerical(num, den, c):

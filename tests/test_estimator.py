@@ -16,7 +16,8 @@ from baselines.reference.estimator import (
     reacquisition_gain,
     regressor,
 )
-from vision_avoid_env.camera import PeriodicDropout, true_angles
+from vision_avoid_env.camera import true_angles
+from vision_avoid_env.dropout import PeriodicDropout
 from vision_avoid_env.unicycle import arc_step, wrap_angle
 
 

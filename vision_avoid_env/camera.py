@@ -12,11 +12,8 @@ Pieces, each usable on its own:
 - :func:`natural_visibility`: sensor range (Eq. 5, ``z <= R_s``), field of view, occlusion by a
   nearer obstacle.
 - :func:`apply_noise`: multiplicative noise (Sec. IV "1% uniform").
-- Drop-out models (image processing loses a visible target): :class:`PeriodicDropout` (Sec. IV: 10%
-  of every 2 s), :class:`BernoulliDropout`, :class:`MarkovDropout`, :class:`NoDropout`, built by
-  :func:`make_dropout`.
-- :class:`TrackSlots`: a fixed number of track slots so an agent can associate measurements over
-  time without being told which obstacle is which.
+- Drop-out models (image processing loses a visible target, Eq. 33): :mod:`vision_avoid_env.dropout`.
+- Track slots, so an agent can associate measurements over time: :mod:`vision_avoid_env.tracks`.
 - :class:`Camera` wires them; :func:`frame_to_array` packs a frame into the ``(n_slots, 5)``
   observation with columns :data:`CAMERA_COLUMNS`.
 
@@ -33,12 +30,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 from scipy.special import ndtri
 
 from vision_avoid_env.unicycle import wrap_angle_in_place
+
+from .dropout import DropoutModel, _check_dt
+from .tracks import TrackSlots
 
 #: Reason codes, one per obstacle and frame (priority: out of range, out of FOV, occluded).
 VISIBLE = 0
@@ -50,12 +49,9 @@ DROPPED = 4
 
 GEOMETRIES = ("paper", "circle")
 NOISE_MODELS = ("none", "uniform", "gaussian")
-DROPOUT_KINDS = ("none", "periodic", "bernoulli", "markov")
 #: Column order of :func:`frame_to_array` (the env observation ``camera``).
 CAMERA_COLUMNS = ("s", "alpha", "beta", "time_since_seen", "track_age")
 
-#: Slack (s) when comparing accumulated frame times with a timeout.
-_TIME_SLACK = 1e-9
 #: Half the spacing of ``Generator.random`` outputs: shifts them to the open interval (0, 1).
 _HALF_ULP = 2.0**-54
 #: Frames of random numbers drawn at once (see the module docstring).
@@ -277,316 +273,6 @@ def apply_noise(alpha, beta, rng: np.random.Generator, model: str, level: float)
     if model == "none":
         return alpha.copy(), beta.copy()
     return measure(alpha, beta, factor[0], factor[1])
-
-
-class DropoutModel(Protocol):
-    """Interface of the out-of-frame models (Eq. 33): a boolean ``lost`` per obstacle and frame."""
-
-    dt: float
-
-    def reset(self, rng: np.random.Generator, n: int) -> None:
-        """Start a new episode with ``n`` obstacles (random initial phase or state)."""
-
-    def step(self, rng: np.random.Generator) -> np.ndarray:
-        """Advance one frame; return ``lost``, bool of shape (n,)."""
-
-    def advance(self, u: np.ndarray) -> np.ndarray:
-        """Advance one frame using the frame's ``n`` uniforms ``u``; return ``lost`` (not to be
-        written to)."""
-
-
-def periodic_phase(offset, frame, frames_per_period: int):
-    """:class:`PeriodicDropout`'s phase ``(frame + offset) mod P`` (integers): lost while ``< m``."""
-    return (offset + frame) % frames_per_period
-
-
-def markov_step(lost, u, p_recover: float, p_lose: float):
-    """:class:`MarkovDropout`'s transition: a lost target recovers when ``u < p_recover``, a tracked
-    one is lost when ``u < p_lose``; returns the new ``lost`` state."""
-    return np.where(lost, u >= p_recover, u < p_lose)
-
-
-def _check_dt(dt: float) -> float:
-    if not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"frame period dt must be a positive finite number of seconds, got {dt!r}")
-    return float(dt)
-
-
-def _check_probability(name: str, value: float) -> float:
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
-    return float(value)
-
-
-class NoDropout:
-    """The image processing never loses a visible target (``s = 1`` whenever visible)."""
-
-    def __init__(self, dt: float):
-        self.dt = _check_dt(dt)
-        self._n = 0
-
-    def reset(self, rng: np.random.Generator, n: int) -> None:
-        """Start an episode with ``n`` obstacles (draws nothing)."""
-        self._n = n
-
-    def step(self, rng: np.random.Generator) -> np.ndarray:
-        """Return ``lost``: all False."""
-        return np.zeros(self._n, dtype=bool)
-
-    def advance(self, u: np.ndarray) -> np.ndarray:
-        """Return ``lost``: all False (ignores ``u``)."""
-        return np.zeros(self._n, dtype=bool)
-
-
-class PeriodicDropout:
-    """Target lost for a fixed fraction of every period (Sec. IV: 10% of every 2 s interval).
-
-    Obstacle ``i`` is lost at frame ``k`` (counted from reset) when
-    ``((k dt + phase_i) mod period) < fraction * period``, with a random phase per obstacle drawn at
-    reset. In frames: with ``P = round(period / dt)`` frames per period and
-    ``m = round(fraction * P)`` lost frames, obstacle ``i`` is lost when
-    ``(k + k_i) mod P < m``, ``k_i`` uniform on ``{0, ..., P - 1}`` (the phase ``k_i dt``). Exactly
-    ``m`` of every ``P`` consecutive frames are lost, in one burst. The effective period is ``P dt``
-    (equal to ``period`` when it is a multiple of ``dt``).
-    """
-
-    def __init__(self, dt: float, period: float = 2.0, fraction: float = 0.1):
-        self.dt = _check_dt(dt)
-        if not period >= dt:
-            raise ValueError(f"period must be at least one frame (dt = {dt} s), got {period!r}")
-        _check_probability("fraction", fraction)
-        self.frames_per_period = round(period / self.dt)
-        self.lost_frames_per_period = round(fraction * self.frames_per_period)
-        self.reset(np.random.default_rng(0), 0)
-
-    def reset(self, rng: np.random.Generator, n: int) -> None:
-        """Draw the phase of each of ``n`` obstacles (``n`` integers)."""
-        self._offset = rng.integers(0, self.frames_per_period, size=n)
-        self._k = 0
-        # One period of the pattern, row k = frame k (read-only: advance() returns its rows).
-        frames = np.arange(self.frames_per_period)[:, None]
-        phase = periodic_phase(self._offset, frames, self.frames_per_period)
-        self._pattern = phase < self.lost_frames_per_period
-        self._pattern.setflags(write=False)
-
-    @property
-    def offset(self) -> np.ndarray:
-        """Phase of each obstacle in frames, ``k_i`` (copy)."""
-        return self._offset.copy()
-
-    def step(self, rng: np.random.Generator) -> np.ndarray:
-        """Return ``lost`` for the current frame and advance (draws nothing)."""
-        return self.advance(None).copy()
-
-    def advance(self, u: np.ndarray | None) -> np.ndarray:
-        """Return ``lost`` for the current frame (read-only) and advance (ignores ``u``)."""
-        lost = self._pattern[self._k]
-        self._k = (self._k + 1) % self.frames_per_period
-        return lost
-
-
-class BernoulliDropout:
-    """Target lost independently with probability ``p`` in every frame."""
-
-    def __init__(self, dt: float, p: float = 0.1):
-        self.dt = _check_dt(dt)
-        self.p = _check_probability("p", p)
-        self._n = 0
-
-    def reset(self, rng: np.random.Generator, n: int) -> None:
-        """Start an episode with ``n`` obstacles (draws nothing)."""
-        self._n = n
-
-    def step(self, rng: np.random.Generator) -> np.ndarray:
-        """Return ``lost`` (draws ``n`` uniforms)."""
-        return self.advance(rng.random(self._n))
-
-    def advance(self, u: np.ndarray) -> np.ndarray:
-        """Return ``lost = u < p`` for the frame's ``n`` uniforms ``u``."""
-        return u < self.p
-
-
-class MarkovDropout:
-    """Bursty target loss: a two-state (tracking / lost) Markov chain per obstacle and frame.
-
-    ``p_recover = dt / mean_burst`` makes lost bursts geometric with mean ``mean_burst`` seconds;
-    ``p_lose = p_recover f / (1 - f)`` makes the stationary lost fraction
-    ``p_lose / (p_lose + p_recover)`` equal to ``f = loss_fraction``. The initial state is drawn
-    from the stationary distribution, so the lost fraction is ``f`` at every frame.
-    """
-
-    def __init__(self, dt: float, loss_fraction: float = 0.3, mean_burst: float = 0.5):
-        self.dt = _check_dt(dt)
-        if not 0.0 <= loss_fraction < 1.0:
-            raise ValueError(f"loss_fraction must be in [0, 1), got {loss_fraction!r}")
-        if not mean_burst > 0.0:
-            raise ValueError(f"mean_burst must be positive (s), got {mean_burst!r}")
-        self.loss_fraction = float(loss_fraction)
-        self.mean_burst = float(mean_burst)
-        self.p_recover = _check_probability("p_recover = dt / mean_burst", self.dt / mean_burst)
-        self.p_lose = self.p_recover * loss_fraction / (1.0 - loss_fraction)
-        if self.p_lose > 1.0:
-            raise ValueError(
-                f"loss_fraction {loss_fraction} with mean_burst {mean_burst} s needs "
-                f"p_lose = {self.p_lose:.3g} > 1; lower loss_fraction or raise mean_burst"
-            )
-        self._lost = np.zeros(0, dtype=bool)
-
-    def reset(self, rng: np.random.Generator, n: int) -> None:
-        """Draw each of ``n`` chains' state from the stationary distribution (``n`` uniforms)."""
-        self._lost = rng.random(n) < self.loss_fraction
-
-    @property
-    def lost(self) -> np.ndarray:
-        """Current state of each chain (copy)."""
-        return self._lost.copy()
-
-    def step(self, rng: np.random.Generator) -> np.ndarray:
-        """Advance every chain one frame and return the new ``lost`` state (``n`` uniforms)."""
-        return self.advance(rng.random(self._lost.shape[0])).copy()
-
-    def advance(self, u: np.ndarray) -> np.ndarray:
-        """Advance every chain with the frame's ``n`` uniforms ``u``; return the state (read-only
-        use)."""
-        self._lost = markov_step(self._lost, u, self.p_recover, self.p_lose)
-        return self._lost
-
-
-_DROPOUTS = {
-    "none": NoDropout,
-    "periodic": PeriodicDropout,
-    "bernoulli": BernoulliDropout,
-    "markov": MarkovDropout,
-}
-
-
-def make_dropout(kind: str, dt: float, **params) -> DropoutModel:
-    """Build a drop-out model by name: ``"none"``, ``"periodic"``, ``"bernoulli"``, ``"markov"``.
-
-    ``params`` are the model's keyword arguments (e.g. ``period``, ``fraction`` for "periodic").
-    """
-    try:
-        cls = _DROPOUTS[kind]
-    except KeyError:
-        allowed = ", ".join(DROPOUT_KINDS)
-        raise ValueError(f"unknown dropout kind {kind!r}; expected one of: {allowed}") from None
-    try:
-        return cls(dt, **params)
-    except TypeError as err:
-        raise ValueError(f"bad parameters for dropout {kind!r}: {err}") from None
-
-
-class TrackSlots:
-    """Fixed track slots, so an agent can associate measurements over time without obstacle ids.
-
-    An obstacle gets the lowest free slot on the first frame it is detected (naturally visible and
-    not dropped) and keeps it while bound; the slot is released when its obstacle has not been
-    detected for more than ``timeout`` seconds, after which the obstacle can get a new slot. When
-    all slots are busy a newly detected obstacle is not tracked (lower obstacle index first); it is
-    bound on a later frame where it is detected and a slot is free.
-
-    Per slot it reports ``time_since_seen`` (s; 0 on a frame where its obstacle is detected, the
-    time since the last detection otherwise, ``max_time_since_seen`` for a free slot, always clipped
-    to that cap) and ``track_age`` (s since the slot was bound; 0 on the binding frame and for free
-    slots). Times are differences of the clock ``now`` (the sum of the frame periods since reset)
-    and the time each slot's obstacle was last detected or bound.
-    """
-
-    def __init__(self, n_slots: int, timeout: float, max_time_since_seen: float = 10.0):
-        if int(n_slots) != n_slots or n_slots < 1:
-            raise ValueError(f"n_slots must be a positive integer, got {n_slots!r}")
-        if not 0.0 <= timeout < max_time_since_seen:
-            raise ValueError(
-                f"track timeout must be in [0, max_time_since_seen = {max_time_since_seen}) s, "
-                f"got {timeout!r}"
-            )
-        self.n_slots = int(n_slots)
-        self.timeout = float(timeout)
-        self.max_time_since_seen = float(max_time_since_seen)
-        # 1 ns of slack: a sum of k frames of dt that equals the timeout in exact arithmetic
-        # (20 x 0.05 s = 1.0000000000000002 s) must not release the slot a frame early.
-        self.release_after = self.timeout + _TIME_SLACK
-        self.reset(0)
-
-    def reset(self, n_obstacles: int) -> None:
-        """Free every slot for an episode with ``n_obstacles`` obstacles."""
-        # Python lists: a frame touches a handful of slots, where numpy calls would cost more.
-        self._now = 0.0
-        self._n_obstacles = n_obstacles
-        self._slot_obstacle = [-1] * self.n_slots
-        self._obstacle_slot = [-1] * n_obstacles
-        self._last_seen = [0.0] * self.n_slots
-        self._bound_at = [0.0] * self.n_slots
-        self._n_bound = 0
-        self._all_free = np.full(self.n_slots, -1, dtype=np.intp)
-
-    @property
-    def time_since_seen(self) -> np.ndarray:
-        """Seconds since each slot's obstacle was last detected (cap for free slots), fresh array."""
-        return self.times()[0]
-
-    @property
-    def track_age(self) -> np.ndarray:
-        """Seconds since each slot was bound (0 for free slots), fresh array."""
-        return self.times()[1]
-
-    @property
-    def n_bound(self) -> int:
-        """Number of slots bound to an obstacle."""
-        return self._n_bound
-
-    def slot_times(self, slot: int) -> tuple[float, float]:
-        """``(time_since_seen, track_age)`` of one slot (s)."""
-        if self._slot_obstacle[slot] < 0:
-            return self.max_time_since_seen, 0.0
-        since = self._now - self._last_seen[slot]
-        if since > self.max_time_since_seen:
-            since = self.max_time_since_seen
-        return since, self._now - self._bound_at[slot]
-
-    def times(self) -> np.ndarray:
-        """``time_since_seen`` and ``track_age`` as the rows of a fresh (2, n_slots) array."""
-        return np.array([self.slot_times(j) for j in range(self.n_slots)]).T.copy()
-
-    def update(self, detected: np.ndarray, dt: float, n_detected: int | None = None) -> np.ndarray:
-        """Advance one frame of ``dt`` seconds given ``detected`` (bool per obstacle).
-
-        ``n_detected`` (the number of True entries, when the caller knows it) saves a count.
-
-        Returns
-        -------
-        slot_obstacle : ndarray of int, shape (n_slots,)
-            Obstacle index bound to each slot, -1 for a free slot.
-        """
-        if detected.shape != (self._n_obstacles,):
-            raise ValueError(
-                f"detected must have shape ({self._n_obstacles},), got {detected.shape}"
-            )
-        self._now += dt
-        if n_detected is None:
-            n_detected = np.count_nonzero(detected)
-        if not (n_detected or self._n_bound):
-            return self._all_free.copy()
-        now, obs = self._now, self._slot_obstacle
-        seen = detected.tolist()
-        for slot, obstacle in enumerate(obs):
-            if obstacle < 0:
-                continue
-            if seen[obstacle]:
-                self._last_seen[slot] = now
-            elif now - self._last_seen[slot] > self.release_after:
-                obs[slot] = self._obstacle_slot[obstacle] = -1
-                self._n_bound -= 1
-        if n_detected and self._n_bound < self.n_slots:
-            for obstacle, is_seen in enumerate(seen):
-                if is_seen and self._obstacle_slot[obstacle] < 0:
-                    if self._n_bound == self.n_slots:
-                        break  # no free slot: the remaining obstacles stay untracked
-                    slot = obs.index(-1)  # the lowest free slot
-                    obs[slot], self._obstacle_slot[obstacle] = obstacle, slot
-                    self._last_seen[slot] = self._bound_at[slot] = now
-                    self._n_bound += 1
-        return np.array(obs, dtype=np.intp)
 
 
 @dataclass(slots=True)

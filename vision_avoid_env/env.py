@@ -10,8 +10,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .camera import Camera, make_dropout
+from .camera import Camera
 from .config import EnvConfig, make_config
+from .dropout import make_dropout
 from .paths import Path, PathTable, Waypoint
 from .scenarios import Scenario, paper_scenario, procedural_scenario
 from .unicycle import arc_step, wrap_angle

@@ -30,16 +30,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .camera import (
-    FRAMES_PER_DRAW,
-    draw_frame_uniforms,
-    los_angles,
-    markov_step,
-    measure,
-    periodic_phase,
-    visibility,
-)
+from .camera import FRAMES_PER_DRAW, draw_frame_uniforms, los_angles, measure, visibility
 from .config import EnvConfig
+from .dropout import markov_step, periodic_phase
 from .env import _REWARD_TERMS, VisionAvoidEnv
 from .paths import PathTableBatch
 from .unicycle import arc_step_batch, wrap_angle_in_place
@@ -438,7 +431,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         return np.maximum(obstacle, 0) * self.num_envs + self._cols
 
     def _update_slots(self, detected: np.ndarray) -> None:
-        """:meth:`~vision_avoid_env.camera.TrackSlots.update` for every sub-env at once."""
+        """:meth:`~vision_avoid_env.tracks.TrackSlots.update` for every sub-env at once."""
         obs = self._slot_obstacle
         self._now += self.dt
         now = self._now
