@@ -345,6 +345,23 @@ def test_camera_frame_noise_free_matches_truth():
         np.testing.assert_array_equal(obs[:, col], getattr(f, name).astype(np.float32))
 
 
+def test_frame_with_nothing_in_range_defers_the_same_truth():
+    """Far from every obstacle the frame skips the angles; read later, they are Eq. (14)'s."""
+    centres, radii = _obstacles()
+    cam = Camera(dropout=PeriodicDropout(0.05), n_slots=4, fov=np.pi)
+    rng = np.random.default_rng(0)
+    cam.reset(rng, centres, radii)
+    x, y, psi = -40.0, 3.0, 0.7
+    f = cam.frame(x, y, psi, rng)
+    assert f._truth is None  # deferred
+    alpha, beta, z = true_angles(x, y, psi, centres, radii)
+    np.testing.assert_array_equal(f.alpha_true, alpha)
+    np.testing.assert_array_equal(f.beta_true, beta)
+    np.testing.assert_array_equal(f.z_true, z)
+    np.testing.assert_array_equal(f.reason, np.full(len(radii), OUT_OF_RANGE))
+    assert not f.detected.any() and not f.s.any()
+
+
 def test_camera_dropped_and_held_slot():
     centres, radii = _obstacles()
     cam = Camera(dropout=BernoulliDropout(0.05, p=1.0), noise_model="uniform", n_slots=4)
@@ -397,7 +414,7 @@ def _trajectory_frames(seed):
 def test_camera_determinism():
     a, b, c = _trajectory_frames(11), _trajectory_frames(11), _trajectory_frames(12)
     for fa, fb in zip(a, b, strict=True):
-        for name in fa.__slots__:
+        for name in fa.ATTRIBUTES:
             np.testing.assert_array_equal(getattr(fa, name), getattr(fb, name))
     assert any(not np.array_equal(fa.alpha, fc.alpha) for fa, fc in zip(a, c, strict=True))
     assert any(f.s.any() for f in a) and any((f.reason == DROPPED).any() for f in a)

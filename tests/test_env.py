@@ -47,6 +47,25 @@ def test_reset_gives_path_and_observation_hides_range():
     assert set(info["privileged"]) >= {"centres", "radii", "range", "alpha", "beta"}
 
 
+def test_privileged_truth_is_read_only_and_copies_for_free():
+    """SB3's vec envs deep-copy every info: the truth is immutable, so a copy is the object itself."""
+    import copy
+    import pickle
+
+    env = gym.make("VisionAvoidPaper-v0")
+    env.reset(seed=0)
+    priv = env.step(np.zeros(2, dtype=np.float32))[4]["privileged"]
+    assert copy.deepcopy(priv) is priv and copy.copy(priv) is priv
+    with pytest.raises(TypeError):
+        priv["radii"] = np.zeros(2)
+    for key in ("radii", "range", "reason", "slot_obstacle"):
+        with pytest.raises(ValueError, match="read-only"):
+            priv[key][0] = 0
+    assert pickle.loads(pickle.dumps(priv)) == priv
+    later = env.step(np.zeros(2, dtype=np.float32))[4]["privileged"]
+    assert later != priv and not np.shares_memory(later["range"], priv["range"])
+
+
 def test_observations_are_fresh_arrays():
     env = gym.make("VisionAvoid-v0")
     obs0, _ = env.reset(seed=1)

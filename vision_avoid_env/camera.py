@@ -29,7 +29,6 @@ trailing axes, e.g. one per env), for the same reason.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.special import ndtri
@@ -84,13 +83,15 @@ def true_angles(x: float, y: float, psi: float, centres, radii, geometry: str = 
     return los_angles(centres[:, 0] - x, centres[:, 1] - y, psi, radii, geometry)
 
 
-def los_angles(zx, zy, psi, radii, geometry: str = "paper"):
+def los_angles(zx, zy, psi, radii, geometry: str = "paper", z=None):
     """:func:`true_angles` from the relative vectors ``z = P - p`` (m), Eq. (14).
 
     Shape-generic: ``zx``, ``zy`` and ``radii`` share a shape, ``psi`` broadcasts against them (one
-    heading per env for arrays of shape (n, n_envs)). Returns ``alpha, beta, z`` of that shape.
+    heading per env for arrays of shape (n, n_envs)). Returns ``alpha, beta, z`` of that shape
+    (``z`` the given ranges ``|z|`` when passed, else computed).
     """
-    z = np.hypot(zx, zy)
+    if z is None:
+        z = np.hypot(zx, zy)
     beta = np.subtract(psi, np.arctan2(zy, zx))
     wrap_angle_in_place(beta)
     if geometry == "paper":
@@ -275,7 +276,6 @@ def apply_noise(alpha, beta, rng: np.random.Generator, model: str, level: float)
     return measure(alpha, beta, factor[0], factor[1])
 
 
-@dataclass(slots=True)
 class CameraFrame:
     """One camera frame.
 
@@ -294,20 +294,41 @@ class CameraFrame:
     detected : bool per obstacle: naturally visible and not dropped.
     per_slot : (n_slots, 5) float64 whose columns are :data:`CAMERA_COLUMNS` (the per-slot
         attributes above are views of its columns).
+
+    In a frame with no obstacle in sensor range nothing is seen and the camera skips the angles:
+    ``alpha_true``, ``beta_true`` and ``reason`` are then computed when first read (Eq. 14 from the
+    stored relative vectors; every reason is :data:`OUT_OF_RANGE`), with the same values.
     """
 
-    s: np.ndarray
-    alpha: np.ndarray
-    beta: np.ndarray
-    time_since_seen: np.ndarray
-    track_age: np.ndarray
-    slot_obstacle: np.ndarray
-    alpha_true: np.ndarray
-    beta_true: np.ndarray
-    z_true: np.ndarray
-    reason: np.ndarray
-    detected: np.ndarray
-    per_slot: np.ndarray
+    #: The public attributes, in the order of the list above.
+    ATTRIBUTES = (
+        *("s", "alpha", "beta", "time_since_seen", "track_age", "slot_obstacle"),
+        *("alpha_true", "beta_true", "z_true", "reason", "detected", "per_slot"),
+    )
+    __slots__ = ("per_slot", "slot_obstacle", "z_true", "detected", "_truth", "_rel", "_psi")
+
+    def __init__(self, per_slot, slot_obstacle, z_true, detected, truth=None, rel=None, psi=0.0):
+        self.per_slot, self.slot_obstacle = per_slot, slot_obstacle
+        self.z_true, self.detected = z_true, detected
+        self._truth = truth  # (alpha, beta, reason), or None until read
+        self._rel, self._psi = rel, psi  # (zx, zy, radii, geometry) for the deferred angles
+
+    s = property(lambda self: self.per_slot[:, 0])
+    alpha = property(lambda self: self.per_slot[:, 1])
+    beta = property(lambda self: self.per_slot[:, 2])
+    time_since_seen = property(lambda self: self.per_slot[:, 3])
+    track_age = property(lambda self: self.per_slot[:, 4])
+
+    def _true(self) -> tuple:
+        if self._truth is None:  # nothing in range: every obstacle is OUT_OF_RANGE
+            zx, zy, radii, geometry = self._rel
+            alpha, beta, _ = los_angles(zx, zy, self._psi, radii, geometry)
+            self._truth = (alpha, beta, np.full(radii.shape, OUT_OF_RANGE, dtype=np.int8))
+        return self._truth
+
+    alpha_true = property(lambda self: self._true()[0])
+    beta_true = property(lambda self: self._true()[1])
+    reason = property(lambda self: self._true()[2])
 
 
 def frame_to_array(frame: CameraFrame) -> np.ndarray:
@@ -321,11 +342,12 @@ def frame_to_array(frame: CameraFrame) -> np.ndarray:
 class Camera:
     """Monocular camera sensor: Eq. (14) angles, visibility, noise, drop-outs (Eq. 33), track slots.
 
-    Each :meth:`frame` computes the true angles of every obstacle, decides natural visibility
-    (range, field of view, occlusion), takes the frame's ``3 n`` random numbers (noise for every
-    obstacle, visible or not, and the drop-out model's; drawn in blocks, see the module docstring)
-    and steps the drop-out model (always), so a seed gives the same frames whatever the robot sees.
-    The frame period is the drop-out model's ``dt``.
+    Each :meth:`frame` computes the true angles of every obstacle (deferred to first use when
+    none is in range, where nothing can be seen), decides natural visibility (range, field of
+    view, occlusion), takes the frame's ``3 n`` random numbers (noise for every obstacle, visible
+    or not, and the drop-out model's; drawn in blocks, see the module docstring) and steps the
+    drop-out model (always), so a seed gives the same frames whatever the robot sees. The frame
+    period is the drop-out model's ``dt``.
 
     Parameters
     ----------
@@ -418,14 +440,28 @@ class Camera:
         detected.
         """
         slots = self.slots
-        seen, a, b = detected.tolist(), alpha.tolist(), beta.tolist()
-        noisy = self.noise_model != "none"
+        seen = detected.tolist()
+        noisy = alpha is not None and self.noise_model != "none"
+        if alpha is not None:  # None when nothing is detected: no angle is read
+            a, b = alpha.tolist(), beta.tolist()
         if noisy:
             fa, fb = u[0].tolist(), u[1].tolist()
+        now, cap, last_seen, bound_at = (
+            slots._now,
+            slots.max_time_since_seen,
+            slots._last_seen,
+            slots._bound_at,
+        )
         rows = []
-        for slot, obstacle in enumerate(slots._slot_obstacle):
-            since, age = slots.slot_times(slot)
-            if obstacle < 0 or not seen[obstacle]:
+        for slot, obstacle in enumerate(slots._slot_obstacle):  # TrackSlots.slot_times, inlined
+            if obstacle < 0:
+                rows += (0.0, 0.0, 0.0, cap, 0.0)
+                continue
+            since = now - last_seen[slot]
+            if since > cap:
+                since = cap
+            age = now - bound_at[slot]
+            if not seen[obstacle]:
                 rows += (0.0, 0.0, 0.0, since, age)
                 continue
             alpha_m, beta_m = a[obstacle], b[obstacle]
@@ -439,10 +475,7 @@ class Camera:
         """Take one frame from robot pose ``(x, y, psi)``; advances drop-outs and track slots."""
         zx, zy = self._cx - x, self._cy - y
         radii = self._radii
-        alpha, beta, z = los_angles(zx, zy, psi, radii, self.geometry)
-        detected, reason, n_detected = visibility(
-            zx, zy, z, beta, radii, self.sensor_range, self.fov, self.occlusion
-        )
+        z = np.hypot(zx, zy)
         if self._row == self._block.shape[0]:  # this frame's (3, n) numbers: next block?
             self._block = draw_frame_uniforms(
                 rng, radii.shape[0], self.noise_model, self.noise_level
@@ -451,6 +484,21 @@ class Camera:
         u = self._block[self._row]
         self._row += 1
         lost = self.dropout.advance(u[2])
+        if not (z <= self.sensor_range).any():  # nothing in range: nothing seen, angles deferred
+            detected = np.zeros(radii.shape, dtype=bool)
+            slot_obstacle = self.slots.update(detected, self.dt, 0)
+            return CameraFrame(
+                self._per_slot(detected, None, None, u),
+                slot_obstacle,
+                z,
+                detected,
+                rel=(zx, zy, radii, self.geometry),
+                psi=psi,
+            )
+        alpha, beta, _ = los_angles(zx, zy, psi, radii, self.geometry, z)
+        detected, reason, n_detected = visibility(
+            zx, zy, z, beta, radii, self.sensor_range, self.fov, self.occlusion
+        )
         if n_detected:
             dropped = detected & lost
             n_dropped = np.count_nonzero(dropped)
@@ -459,21 +507,11 @@ class Camera:
                 reason[dropped] = DROPPED
                 n_detected -= n_dropped
         slot_obstacle = self.slots.update(detected, self.dt, n_detected)
-        if self.slots.n_bound:
-            per_slot = np.array(self._slot_rows(detected, alpha, beta, u)).reshape(-1, 5)
-        else:
-            per_slot = self._idle.copy()
-        return CameraFrame(
-            s=per_slot[:, 0],
-            alpha=per_slot[:, 1],
-            beta=per_slot[:, 2],
-            time_since_seen=per_slot[:, 3],
-            track_age=per_slot[:, 4],
-            slot_obstacle=slot_obstacle,
-            alpha_true=alpha,
-            beta_true=beta,
-            z_true=z,
-            reason=reason,
-            detected=detected,
-            per_slot=per_slot,
-        )
+        per_slot = self._per_slot(detected, alpha, beta, u)
+        return CameraFrame(per_slot, slot_obstacle, z, detected, truth=(alpha, beta, reason))
+
+    def _per_slot(self, detected, alpha, beta, u) -> np.ndarray:
+        """The frame's per-slot table, (n_slots, 5) (``alpha``, ``beta`` unused when ``None``)."""
+        if not self.slots.n_bound:
+            return self._idle.copy()
+        return np.array(self._slot_rows(detected, alpha, beta, u)).reshape(-1, 5)

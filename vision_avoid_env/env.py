@@ -101,7 +101,7 @@ class VisionAvoidEnv(gym.Env):
     ``info["privileged"]`` holds ground truth for evaluation and privileged (oracle) agents only:
     obstacle ``centres``, ``radii``, ``danger_radii``, the camera truth before noise per obstacle
     (``alpha``, ``beta``, ``range``, ``reason``), ``slot_obstacle`` (which obstacle each slot tracks)
-    and the true ``pose``.
+    and the true ``pose``, as a read-only :class:`PrivilegedInfo` mapping.
 
     Randomness: scenarios at reset, then the camera's noise and drop-outs, all from ``np_random``
     (the camera draws its numbers in blocks of frames, see :mod:`vision_avoid_env.camera`): the same
@@ -313,17 +313,15 @@ class VisionAvoidEnv(gym.Env):
             "progress": self._s / self._path.length,
             "time": self._t,
             "rewards": rewards,
-            "privileged": {
-                "centres": self._centres.copy(),
-                "radii": self._radii.copy(),
-                "danger_radii": self._danger.copy(),
-                "alpha": f.alpha_true,
-                "beta": f.beta_true,
-                "range": f.z_true,
-                "reason": f.reason,
-                "slot_obstacle": f.slot_obstacle,
-                "pose": (self._x, self._y, self._psi),
-            },
+            "privileged": PrivilegedInfo(
+                {
+                    "centres": self._centres,
+                    "radii": self._radii,
+                    "danger_radii": self._danger,
+                    "pose": (self._x, self._y, self._psi),
+                },
+                f,
+            ),
         }
 
     def _scenario_from(self, spec) -> Scenario:
@@ -393,6 +391,70 @@ class VisionAvoidEnv(gym.Env):
 
 
 _REWARD_TERMS = ("progress", "cross_track", "danger", "collision", "success")
+
+
+class PrivilegedInfo(Mapping):
+    """``info["privileged"]``: one frame's ground truth, read-only.
+
+    Keys ``centres``, ``radii``, ``danger_radii``, ``pose`` and, from the step's
+    :class:`~vision_avoid_env.camera.CameraFrame`, ``alpha``, ``beta``, ``range``, ``reason``,
+    ``slot_obstacle`` (read when first asked for: a frame with nothing in range defers its angles).
+    Arrays are the env's own (the obstacles' fixed for the episode, the camera's fresh every frame;
+    the env never writes to either afterwards), handed out as read-only views. Nothing in it can
+    change, so copying returns the object itself: Stable-Baselines3's vec envs deep-copy every
+    step's ``info``, and copying this truth took about a third of a PPO update's time. Equality
+    compares the values (arrays element-wise); pickling stores the values.
+    """
+
+    __slots__ = ("_values", "_frame")
+    #: Keys read from the frame, and the frame's attribute for each.
+    FRAME_KEYS = {
+        "alpha": "alpha_true",
+        "beta": "beta_true",
+        "range": "z_true",
+        "reason": "reason",
+        "slot_obstacle": "slot_obstacle",
+    }
+
+    def __init__(self, values: dict, frame=None):
+        self._values, self._frame = values, frame
+
+    def __getitem__(self, key):
+        if self._frame is not None and key in self.FRAME_KEYS:
+            value = getattr(self._frame, self.FRAME_KEYS[key])
+        else:
+            value = self._values[key]
+        if type(value) is np.ndarray:
+            value = value.view()
+            value.flags.writeable = False
+        return value
+
+    def __iter__(self):
+        yield from self._values
+        if self._frame is not None:
+            yield from self.FRAME_KEYS
+
+    def __len__(self) -> int:
+        return len(self._values) + (len(self.FRAME_KEYS) if self._frame is not None else 0)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Mapping) or self.keys() != other.keys():
+            return False
+        return all(np.array_equal(self[key], other[key]) for key in self)
+
+    __hash__ = None
+
+    def __copy__(self) -> PrivilegedInfo:
+        return self
+
+    def __deepcopy__(self, memo) -> PrivilegedInfo:
+        return self
+
+    def __reduce__(self):
+        return (PrivilegedInfo, ({key: self[key] for key in self},))
+
+    def __repr__(self) -> str:
+        return f"PrivilegedInfo({ {key: self[key] for key in self}!r})"
 
 
 def _read_only(values) -> np.ndarray:

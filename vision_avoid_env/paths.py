@@ -181,13 +181,14 @@ class Path:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_waypoints(cls, waypoints, ds: float = DEFAULT_DS) -> Path:
+    def from_waypoints(cls, waypoints, ds: float = DEFAULT_DS, length: float | None = None) -> Path:
         """Chain G2 quintic segments through ``waypoints`` (sequence of :class:`Waypoint` or tuples
         ``(x, y, psi[, kappa])``) and tabulate the result by arclength.
 
         Table points lie on the quintics (evaluated exactly at the parameter of each grid arclength,
         found by inverting the Simpson-integrated arclength of each segment); heading and curvature
-        are those of the curve at the point.
+        are those of the curve at the point. With ``length`` (m) only the table's first ``length``
+        metres are kept (rounded to the grid), and only they are evaluated.
         """
         wps = [w if isinstance(w, Waypoint) else Waypoint(*w) for w in waypoints]
         if len(wps) < 2:
@@ -201,6 +202,9 @@ class Path:
         starts = np.concatenate(([0.0], np.cumsum(s_nodes[:, -1])))
         n = max(2, int(round(starts[-1] / ds)) + 1)
         grid = np.linspace(0.0, starts[-1], n)
+        step = grid[1] - grid[0]
+        if length is not None:
+            grid = grid[: max(2, int(round(length / step)) + 1)]
         # Invert the arclength of every segment at once: along the chain, the parameter i + u of
         # segment i grows with the arclength starts[i] + S_i(u).
         chain = np.interp(
@@ -217,7 +221,7 @@ class Path:
         speed2 = dx * dx + dy * dy
         psi = _unwrap(np.arctan2(dy, dx))
         kappa = (dx * ddy - dy * ddx) / (speed2 * np.sqrt(speed2))
-        return cls(x, y, psi, kappa, ds=grid[1] - grid[0])
+        return cls(x, y, psi, kappa, ds=step)
 
     @classmethod
     def from_poses(cls, x, y, psi, ds: float = DEFAULT_DS) -> Path:

@@ -94,7 +94,8 @@ def paper_scenario(l_max: float = 2.0) -> Scenario:
 
 
 def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -> Path:
-    """Quintic segments through a random walk of waypoints, at least ``length`` metres of chords."""
+    """Quintic segments through a random walk of waypoints (at least ``length`` metres of chords),
+    tabulated over their first ``length`` metres."""
     max_turn = math.radians(cfg.max_turn_deg)
     heading = rng.uniform(-math.pi, math.pi)
     points = [np.zeros(2)]
@@ -111,7 +112,7 @@ def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -
     headings += [0.5 * (a + b) for a, b in zip(directions[:-1], directions[1:], strict=True)]
     headings.append(directions[-1])
     return Path.from_waypoints(
-        [Waypoint(p[0], p[1], h) for p, h in zip(points, headings, strict=True)]
+        [Waypoint(p[0], p[1], h) for p, h in zip(points, headings, strict=True)], length=length
     )
 
 
@@ -134,7 +135,7 @@ def procedural_scenario(
         )
         s_obs = np.cumsum(spacing + slack) if n else np.zeros(0)
         length = (s_obs[-1] + r_d[-1] if n else cfg.lead_in) + cfg.lead_out
-        path = _truncate(_random_path(rng, cfg, length), length)
+        path = _random_path(rng, cfg, length)
         if np.max(np.abs(path.kappa)) > _MAX_CURVATURE:
             continue
         px, py, psi, _ = path.at(s_obs)
@@ -147,12 +148,6 @@ def procedural_scenario(
     raise RuntimeError(
         "the procedural generator found no valid layout: relax the scenario settings"
     )
-
-
-def _truncate(path: Path, length: float) -> Path:
-    """The first ``length`` metres of ``path``."""
-    n = int(round(length / path.ds)) + 1
-    return Path(path.x[:n], path.y[:n], path.psi[:n], path.kappa[:n], path.ds)
 
 
 def _layout_ok(path, centres, radii, d, gap, robot_radius, goal_tolerance) -> bool:

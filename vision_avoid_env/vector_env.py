@@ -389,7 +389,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         """The camera frame of every sub-env: angles, visibility, drop-outs, slots, per-slot table.
 
         Only the obstacles in range get angles and measurements (the single env computes them for
-        every obstacle, for its privileged info; the values are the same element by element).
+        every obstacle of a frame with one in range, for its privileged info; the values are the
+        same element by element).
         """
         cam = self._camera
         zx, zy = self._cx - self._x, self._cy - self._y
