@@ -355,6 +355,11 @@ def _dict_pendulum():
     return _DictObservation(gym.make("Pendulum-v1"))
 
 
+def _flat_vision_avoid():
+    """VisionAvoid-v0 through the flattening wrapper (one Box observation for ``MlpPolicy``)."""
+    return gym.wrappers.FlattenObservation(gym.make("VisionAvoid-v0"))
+
+
 #: PPO runs of section 4: key -> (label, env, policy, vec env, n_envs).
 PPO_RUNS = {
     "Pendulum-v1_dummy": ("Pendulum-v1", "Pendulum-v1", "MlpPolicy", "dummy", 8),
@@ -366,6 +371,13 @@ PPO_RUNS = {
         8,
     ),
     "VisionAvoid-v0_dummy": ("VisionAvoid-v0", "VisionAvoid-v0", "MultiInputPolicy", "dummy", 8),
+    "VisionAvoid-v0_flat_dummy": (
+        "VisionAvoid-v0, flattened",
+        _flat_vision_avoid,
+        "MlpPolicy",
+        "dummy",
+        8,
+    ),
     "VisionAvoid-v0_batched": (
         "VisionAvoid-v0",
         "VisionAvoid-v0",
@@ -412,6 +424,7 @@ def ppo(quick: bool, repeats: int) -> dict:
         out[key] = _ppo_rate(make, policy, timesteps, repeats, kwargs)
     out["ratio"] = out["VisionAvoid-v0_dummy"] / out["Pendulum-v1_dummy"]
     out["ratio_like_for_like"] = out["VisionAvoid-v0_dummy"] / out["Pendulum-v1_dict_dummy"]
+    out["ratio_flattened"] = out["VisionAvoid-v0_flat_dummy"] / out["Pendulum-v1_dummy"]
     out["batched_speedup_64"] = out["VisionAvoid-v0_batched_64"] / out["VisionAvoid-v0_dummy_64"]
     return out
 
@@ -424,7 +437,8 @@ def _print_ppo(r: dict) -> None:
         print(f"| {label} | {policy} | {kind} x {n} | {r[key]:,.0f} |")
     print(
         f"\nratio VisionAvoid / Pendulum = {r['ratio']:.3f} (target >= 0.7); like for like "
-        f"(both Dict observations, MultiInputPolicy) {r['ratio_like_for_like']:.3f}; batched / "
+        f"(both Dict observations, MultiInputPolicy) {r['ratio_like_for_like']:.3f}; VisionAvoid "
+        f"flattened (MlpPolicy, like Pendulum) {r['ratio_flattened']:.3f}; batched / "
         f"dummy at 64 envs = {r['batched_speedup_64']:.2f} (target > 1). The same "
         f"hyperparameters throughout: 1024 env steps per update (n_steps = 1024 / n_envs), "
         f"batch {r['batch_size']}, {r['n_epochs']} epochs, SB3's default {r['net_arch']} MLP, "

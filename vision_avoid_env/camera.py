@@ -427,6 +427,8 @@ class Camera:
         n = radii.shape[0]
         self._cx, self._cy = centres[:, 0].copy(), centres[:, 1].copy()
         self._radii = radii
+        self._none_detected = np.zeros(n, dtype=bool)  # read-only: frames with nothing in range
+        self._none_detected.setflags(write=False)
         self._block = np.zeros((0, 3, n))  # empty: the first frame draws a block
         self._row = 0
         self.dropout.reset(rng, n)
@@ -484,8 +486,8 @@ class Camera:
         u = self._block[self._row]
         self._row += 1
         lost = self.dropout.advance(u[2])
-        if not (z <= self.sensor_range).any():  # nothing in range: nothing seen, angles deferred
-            detected = np.zeros(radii.shape, dtype=bool)
+        if min(z.tolist(), default=math.inf) > self.sensor_range:  # nothing in range: nothing
+            detected = self._none_detected  # seen, angles deferred
             slot_obstacle = self.slots.update(detected, self.dt, 0)
             return CameraFrame(
                 self._per_slot(detected, None, None, u),
