@@ -145,3 +145,23 @@ def test_shipped_models_load_by_name_act_and_have_a_card(name):
     for key in ("algorithm", "env_id", "timesteps", "seed", "wall_time_s", "versions", "reproduce"):
         assert key in card, key
     assert (MODELS_DIR / name / "model.zip").stat().st_size < 5_000_000
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name", [n for n in SHIPPED_MODELS if (MODELS_DIR / n / "model.zip").is_file()]
+)
+def test_card_numbers_are_reproduced_by_vision_avoid_evaluate(name, tmp_path):
+    """``vision-avoid evaluate --policy <name> --suite standard`` gives the card's rates."""
+    import subprocess
+    import sys
+
+    card = json.loads((MODELS_DIR / name / "card.json").read_text())["evaluation"]
+    out = tmp_path / name
+    cmd = [sys.executable, "-m", "baselines.cli", "evaluate", "--policy", name]
+    cmd += ["--suite", "standard", "--episodes", str(card["episodes"]), "--out", str(out)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    summary = json.loads((out / "summary.json").read_text())
+    for rate in ("success", "collision"):
+        low, high = card[f"{rate}_ci95"]
+        assert low <= summary[f"{rate}_rate"] <= high, (rate, summary[f"{rate}_rate"], card)

@@ -100,7 +100,7 @@ def model_card(name: str, run: Path, source: str, summary: dict) -> dict:
         "wall_time": f"{wall / 60:.1f} min of training",
         "hardware": (
             f"{platform.machine()} CPU, {os.cpu_count()} cores shared with other jobs, "
-            f"1 torch thread, nice 10"
+            f"{record['settings'].get('torch_threads', 1)} torch thread(s)"
         ),
         "versions": record["versions"],
         "reproduce": {
