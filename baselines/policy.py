@@ -64,7 +64,8 @@ def action_from_inputs(v: float, r: float, config: EnvConfig) -> np.ndarray:
     robot = config.robot
     a0 = 2.0 * (v - robot.v_min) / (robot.v_max - robot.v_min) - 1.0
     a1 = r / robot.r_max
-    return np.clip(np.array([a0, a1], dtype=np.float32), -1.0, 1.0)
+    # Clipped as floats (np.clip on two values costs more than the rest of this function).
+    return np.array([min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)], dtype=np.float32)
 
 
 PolicyFactory = Callable[..., Policy]

@@ -149,6 +149,27 @@ def test_gamma_2_and_danger_radius_policies():
         danger_radius("bold", l_hat, d, l_max, g2)
 
 
+def test_float_arguments_give_the_array_values_as_floats():
+    """One slot as Python floats (the agent's per-frame path) equals the vectorised bounds."""
+    gains, mu, d_om = PAPER_GAINS, 4.0, 30.0
+    t = np.array([0.0, 0.05, 0.4, 3.0])
+    f_norm = np.array([0.0, 1e-3, 0.2, 1.5])
+    l_hat = np.array([0.7, 1.0, 2.5, 0.5])
+    g1 = gamma_1(t, gains, mu, d_om)
+    g2 = gamma_2(g1, f_norm)
+    for i in range(t.size):
+        g1_i = gamma_1(float(t[i]), gains, mu, d_om)
+        g2_i = gamma_2(g1_i, float(f_norm[i]))
+        assert type(g1_i) is float and type(g2_i) is float
+        assert g1_i == pytest.approx(g1[i], rel=1e-15)
+        assert g2_i == pytest.approx(g2[i], rel=1e-15) or (math.isinf(g2_i) and np.isinf(g2[i]))
+        for policy in DANGER_RADIUS_POLICIES:
+            vector = danger_radius(policy, l_hat, 1.0, 2.0, g2, margin=0.3)[i]
+            one = danger_radius(policy, float(l_hat[i]), 1.0, 2.0, g2_i, margin=0.3)
+            assert type(one) is float
+            assert one == pytest.approx(vector, rel=1e-15) or (math.isinf(one) and np.isinf(vector))
+
+
 def test_proposition1_holds_and_is_vacuous_on_an_approach():
     """R_d_hat (Eq. 31) >= R_d along a noise-free approach, but by tens of metres."""
     dt, d = 0.01, 1.0

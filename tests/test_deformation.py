@@ -206,7 +206,7 @@ def test_gradient_of_y_matches_finite_differences():
         excess = potential_field(x, y, centres, radius)[0] - u_out
         return h * (excess.sum() - 0.5 * (excess[0] + excess[-1]))
 
-    nodes = win.integrate(u1, u2)
+    nodes = integrate_inputs(*start, u1, u2, h)
     y, grad, _ = win.evaluate(nodes)
     assert y == pytest.approx(y_of(np.zeros(2 * q)), rel=1e-12)
     g = win.gradient(nodes, step_jacobian(nodes, u1, u2, h), grad)

@@ -11,10 +11,12 @@ from baselines.reference.estimator import (
     CAMERA_20HZ_GAINS,
     PAPER_GAINS,
     EstimatorGains,
+    FastEstimator,
     FastEstimatorBank,
     projection,
     reacquisition_gain,
     regressor,
+    regressor_norm,
 )
 from vision_avoid_env.camera import true_angles
 from vision_avoid_env.dropout import PeriodicDropout
@@ -153,6 +155,57 @@ def test_exact_zoh_matches_fine_step_rk4():
             np.testing.assert_allclose(bank.x_hat[slot], x_ref, atol=1e-6, rtol=0)
             np.testing.assert_allclose(bank.omega_hat[slot], w_ref, atol=1e-6, rtol=0)
             np.testing.assert_allclose(bank.omega_e[slot], we_ref, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize(
+    "gains",
+    [PAPER_GAINS, CAMERA_20HZ_GAINS, EstimatorGains(omega_max=0.05)],
+    ids=["paper", "20hz", "projection-active"],
+)
+def test_single_track_estimator_is_a_bank_slot(gains):
+    """FastEstimator (one track in Python floats, the agent's form) runs the bank's estimator.
+
+    Two slots of a bank against two single tracks, frame by frame, to rounding: a drop-out and
+    re-acquisition, a lone lost frame, a bearing stream crossing +-pi (slot 1), frames at v = 0
+    (|f| = 0, Remark 1) and, for the small ``omega_max``, the projection at work.
+    """
+    dt, r = 0.05, 0.05
+    t, alpha, beta, _, visible, _, _, _ = approach_stream((8.0, 1.0), 1.0, dt, 9.0, r=r)
+    s = visible.copy()
+    s[80:84] = False
+    s[100] = False
+    v = np.where((t > 5.0) & (t < 5.3), 0.0, 1.0)
+    betas = (beta, wrap_angle(beta + math.pi - 0.7))  # slot 1 crosses +-pi
+    assert np.ptp(betas[1][s]) > math.pi
+    bank = FastEstimatorBank(gains, dt, 2)
+    tracks = [FastEstimator(gains, dt) for _ in range(2)]
+    k0 = int(np.argmax(s))
+    a0, b0 = np.full(2, alpha[k0]), np.array([betas[0][k0], betas[1][k0]])
+    bank.reset_slots(np.ones(2, dtype=bool), a0, b0)
+    for i, track in enumerate(tracks):
+        track.reset(float(a0[i]), float(b0[i]))
+    for k in range(k0, t.shape[0]):
+        b_k = np.array([betas[0][k], betas[1][k]])
+        bank.step(np.array([s[k], s[k]]), np.full(2, alpha[k]), b_k, v[k], r)
+        for i, track in enumerate(tracks):
+            track.step(bool(s[k]), float(alpha[k]), float(b_k[i]), float(v[k]), r)
+            np.testing.assert_allclose(track.x_hat, bank.x_hat[i], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(track.omega_hat, bank.omega_hat[i], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(track.omega_e, bank.omega_e[i], rtol=0, atol=1e-12)
+            assert track.theta_hat == pytest.approx(bank.theta_hat[i], rel=1e-12)
+            assert track.l_hat == pytest.approx(bank.l_hat[i], rel=1e-12)
+            assert (track.alpha, track.beta) == pytest.approx((bank.alpha[i], bank.beta[i]))
+            assert track.age == pytest.approx(bank.age[i]) and track.tracking == bank.tracking[i]
+    if gains.omega_max < 1.0:
+        assert max(math.hypot(*tr.omega_hat) for tr in tracks) > 0.9 * gains.omega_max
+
+
+def test_regressor_norm_is_the_norm_of_the_regressor():
+    rng = np.random.default_rng(2)
+    alpha, beta, v = rng.uniform(0.0, 3.0, 50), rng.uniform(-3.0, 3.0, 50), 1.3
+    expected = np.hypot(*regressor(alpha, beta, v))
+    got = [regressor_norm(float(a), float(b), v) for a, b in zip(alpha, beta, strict=True)]
+    np.testing.assert_allclose(got, expected, rtol=1e-14)
 
 
 @pytest.mark.parametrize(

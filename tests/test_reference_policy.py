@@ -6,6 +6,9 @@ import pytest
 
 import vision_avoid_env  # noqa: F401
 from baselines.policy import make_policy
+from baselines.reference.policy import FastEstimatorBeliefs, default_gains
+from vision_avoid_env.camera import true_angles
+from vision_avoid_env.config import EnvConfig
 
 
 def run_episode(env_id, policy_name, seed, record=None, **env_kwargs):
@@ -72,3 +75,42 @@ def test_procedural_episodes_succeed():
     outcomes = [run_episode("VisionAvoid-v0", "reference", seed)[1] for seed in range(10)]
     assert sum(i["is_success"] for i in outcomes) >= 9
     assert not any(i["collision"] for i in outcomes)
+
+
+def test_belief_layer_slot_bookkeeping():
+    """Fresh tracks (binding, reassignment), released beliefs, and estimators advanced only while
+    their slot is bound."""
+    config = EnvConfig()
+    n, dt = config.camera.n_slots, config.dt
+    layer = FastEstimatorBeliefs(
+        config, default_gains(config), "guaranteed_min", 0.2, "fused", 0.25
+    )
+    layer.reset()
+
+    def frame(k, age, measured=True):
+        x = k * dt
+        camera = np.zeros((n, 5))
+        alpha, beta, _ = true_angles(x, 0.0, 0.0, np.array([[6.0, 1.0]]), np.array([1.0]))
+        camera[2] = (1.0 if measured else 0.0), alpha[0], beta[0], 0.0, age
+        layer.observe(camera, x, 0.0, 0.0, 1.0, k * dt)
+        layer.step(camera, 1.0, 0.0)
+
+    for k in range(10):  # slot 2 bound at k = 0
+        frame(k, k * dt)
+    assert layer.generation.tolist() == [0, 0, 1, 0, 0, 0, 0, 0]
+    assert layer.has_estimate.tolist() == [i == 2 for i in range(n)]
+    assert np.isfinite(layer.l_hat[2]) and np.isnan(np.delete(layer.l_hat, 2)).all()
+    assert layer.tracks[2].age == pytest.approx(10 * dt)
+    assert all(layer.tracks[i].age == 0.0 for i in range(n) if i != 2)  # never advanced
+    frame(10, 10 * dt, measured=False)  # lost for a frame: still bound, estimate kept
+    assert layer.has_estimate[2] and not layer.released
+    centre = layer.centre[2].copy()
+    frame(11, 0.0)  # the track age drops: the slot was reassigned
+    assert layer.generation[2] == 2 and list(layer.released) == [(2, 1)]
+    np.testing.assert_array_equal(layer.released[(2, 1)].centre, centre)
+    assert layer.tracks[2].age == pytest.approx(dt)  # restarted
+    layer.observe(np.zeros((n, 5)), 12 * dt, 0.0, 0.0, 1.0, 12 * dt)  # released
+    assert not layer.has_estimate.any() and np.isnan(layer.l_hat).all()
+    assert set(layer.released) == {(2, 1), (2, 2)}
+    ready = np.ones(n, dtype=bool)
+    assert set(layer.beliefs(ready)) == {(2, 1), (2, 2)}

@@ -250,7 +250,7 @@ class Path:
     # ------------------------------------------------------------------ queries
     def at(self, s):
         """Interpolated ``(x, y, psi, kappa)`` at arclength ``s`` (scalar or array, clipped to the path)."""
-        if np.ndim(s) == 0:
+        if type(s) is float or np.ndim(s) == 0:  # the float test first: np.ndim costs ~2 us
             u = min(max(float(s), 0.0), self.length) / self.ds
             k = min(int(u), self.x.size - 2)
             w = u - k

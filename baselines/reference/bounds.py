@@ -127,16 +127,25 @@ def gamma_1(
     Parameters
     ----------
     t : float or ndarray
-        Time since the estimator was (re)started (s), e.g. ``FastEstimatorBank.age``.
+        Time since the estimator was (re)started (s), e.g. ``FastEstimatorBank.age``. A float
+        gives a float (``math`` only: one track per call without numpy overhead).
     """
     if tracking_term is None:
         tracking_term = gamma_c(gains, mu, d_om) / math.sqrt(gains.gamma)
-    initial = (math.hypot(*gains.omega0) + mu) * np.exp(-gains.c * np.asarray(t, dtype=float))
-    return initial + d_om / gains.c + tracking_term
+    if isinstance(t, float):
+        decay = math.exp(-gains.c * t)
+    else:
+        decay = np.exp(-gains.c * np.asarray(t, dtype=float))
+    return (math.hypot(*gains.omega0) + mu) * decay + d_om / gains.c + tracking_term
 
 
 def gamma_2(g1, f_norm):
-    """Eq. (30): ``gamma_2 = gamma_1 / |f|``; ``inf`` where ``|f| = 0`` (no information)."""
+    """Eq. (30): ``gamma_2 = gamma_1 / |f|``; ``inf`` where ``|f| = 0`` (no information).
+
+    Floats ``g1``, ``f_norm`` give a float (one track, no numpy).
+    """
+    if isinstance(f_norm, float) and isinstance(g1, float):
+        return g1 / f_norm if f_norm > 0.0 else math.inf
     g1 = np.asarray(g1, dtype=float)
     f_norm = np.asarray(f_norm, dtype=float)
     positive = f_norm > 0.0
@@ -148,9 +157,11 @@ def r_d_hat_paper(l_hat, d: float, l_max: float, g2):
 
     The paper's step ``L_hat L <= L_max^2`` needs ``L_hat <= L_max``; when ``L_hat > L_max`` the
     guarantee still holds because then ``R_d_hat > L_max + d >= R_d`` (for ``L <= L_max``).
-    Infinite where ``gamma_2`` is.
+    Infinite where ``gamma_2`` is. Floats ``l_hat``, ``g2`` give a float.
     """
-    return np.asarray(l_hat, dtype=float) + d + l_max * l_max * np.asarray(g2, dtype=float)
+    if not (isinstance(l_hat, float) and isinstance(g2, float)):
+        l_hat, g2 = np.asarray(l_hat, dtype=float), np.asarray(g2, dtype=float)
+    return l_hat + d + l_max * l_max * g2
 
 
 def danger_radius(policy: str, l_hat, d: float, l_max: float, g2=None, margin: float = 0.0):
@@ -163,18 +174,23 @@ def danger_radius(policy: str, l_hat, d: float, l_max: float, g2=None, margin: f
     - ``"estimate"``: ``L_hat + d + margin``, no guarantee.
 
     ``l_hat`` and ``g2`` are arrays of shape (n,) (or scalars); returns an ndarray of shape (n,).
+    A float ``l_hat`` (and ``g2``) gives a float: one track per call, without numpy overhead.
     """
-    l_hat = np.asarray(l_hat, dtype=float)
-    worst = np.full(l_hat.shape, l_max + d)
+    one = isinstance(l_hat, float)
+    if not one:
+        l_hat = np.asarray(l_hat, dtype=float)
+    worst = l_max + d
     if policy == "worst_case":
-        return worst
+        return worst if one else np.full(l_hat.shape, worst)
     if policy == "estimate":
         return l_hat + d + margin
     if policy in ("paper", "guaranteed_min"):
         if g2 is None:
             raise ValueError(f"danger-radius policy {policy!r} needs gamma_2 (g2)")
         paper = r_d_hat_paper(l_hat, d, l_max, g2)
-        return paper if policy == "paper" else np.minimum(paper, worst)
+        if policy == "paper":
+            return paper
+        return min(paper, worst) if one else np.minimum(paper, worst)
     raise ValueError(
         f"unknown danger-radius policy {policy!r}; expected one of {DANGER_RADIUS_POLICIES}"
     )

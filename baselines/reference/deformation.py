@@ -46,6 +46,13 @@ Choices where the paper is silent (ALGORITHMS.md section 4):
   gradient vanishes; ``Y`` falls by less than ``rel_tol`` over ``patience`` iterations; or the deepest
   point stalls), ``oscillation`` (the displacement bound collapses below
   ``max_displacement / 2**max_backtracks`` while the slope is not negligible) and ``iteration_cap``.
+
+Cost. The arrays of one iteration have a hundred or so entries, so the fixed cost of each numpy
+call (about a microsecond) dominates: the iteration is written with few calls (one running sum for
+several series, results written in place), ufunc methods (``np.add.accumulate``,
+``np.add.reduce``, ``np.count_nonzero``) instead of the wrappers ``np.cumsum``, ``np.sum``,
+``ndarray.any`` (two to three times their cost at this size), the arcs of an integration reused
+for ``B``, and LAPACK's ``dsyevd`` for the 3 x 3 eigenproblem.
 """
 
 from __future__ import annotations
@@ -55,6 +62,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dsyevd
 
 from vision_avoid_env.paths import Path
 
@@ -104,31 +112,64 @@ def potential_field(px, py, centres, r_d_hat, d0: float = D0):
     at a centre has no defined direction and gets zero gradient from that obstacle.
     """
     centres = np.asarray(centres, dtype=float)
-    dx = np.asarray(px, dtype=float)[:, None] - centres[:, 0]
-    dy = np.asarray(py, dtype=float)[:, None] - centres[:, 1]
-    return _field(dx, dy, np.hypot(dx, dy), r_d_hat, d0)
+    offsets = np.stack((px, py), axis=-1).astype(float)[:, None, :] - centres
+    return _field(offsets, np.hypot(offsets[..., 0], offsets[..., 1]), r_d_hat, d0)
 
 
-def _field(dx, dy, z, r_d_hat, d0: float):
-    """:func:`potential_field` from point-minus-centre offsets ``dx, dy`` and distances ``z`` (N, m)."""
+def _field(offsets, z, r_d_hat, d0: float):
+    """:func:`potential_field` from point-minus-centre ``offsets`` (N, m, 2) and distances ``z`` (N, m)."""
     slope = obstacle_potential_slope(z, r_d_hat, d0) / np.where(z > 0.0, z, np.inf)
-    grad = np.stack(((slope * dx).sum(axis=1), (slope * dy).sum(axis=1)), axis=-1)
-    return obstacle_potential(z, r_d_hat, d0).sum(axis=1), grad
+    grad = np.add.reduce(slope[..., None] * offsets, axis=1)
+    return np.add.reduce(obstacle_potential(z, r_d_hat, d0), axis=1), grad
 
 
 # ---------------------------------------------------------------------------------- kinematics
 def _arc_factors(u2, step: float):
-    """Half turn ``h u2 / 2`` per step, ``S = sin(half)/half`` and ``dS/dhalf`` (series near 0)."""
-    half = 0.5 * np.asarray(u2, dtype=float) * step
+    """Half turn ``h u2 / 2`` per step and ``S = sin(half)/half`` (series near 0).
+
+    Also returns ``half`` made safe to divide by and the mask of small half turns (None when there
+    is none), which :func:`_scale_slope` reuses.
+    """
+    half = (0.5 * step) * np.asarray(u2, dtype=float)
     small = np.abs(half) < _SMALL_HALF_TURN
+    if not np.count_nonzero(small):
+        return half, np.sin(half) / half, half, None
     safe = np.where(small, 1.0, half)
-    h2 = half * half
-    scale = np.where(small, 1.0 - h2 / 6.0, np.sin(safe) / safe)
-    dscale = np.where(small, -half / 3.0 + half * h2 / 30.0, (np.cos(safe) - scale) / safe)
-    return half, scale, dscale
+    scale = np.sin(safe) / safe
+    h = half[small]
+    scale[small] = 1.0 - h * h / 6.0
+    return half, scale, safe, small
 
 
-def integrate_inputs(x0: float, y0: float, psi0: float, u1, u2, step: float):
+def _scale_slope(half, scale, safe, small):
+    """``dS/dhalf = (cos(half) - S) / half`` per step (series near 0), from :func:`_arc_factors`."""
+    dscale = (np.cos(safe) - scale) / safe
+    if small is not None:
+        h = half[small]
+        dscale[small] = -h / 3.0 + h * (h * h) / 30.0
+    return dscale
+
+
+def _integrate(x0: float, y0: float, psi0: float, u1, u2, step: float):
+    """:func:`integrate_inputs`, also returning the arcs (:func:`_arc_factors`, the heading's cosine
+    and sine at mid-step, the chords) from which :func:`_step_jacobian` builds ``B``."""
+    half, scale, safe, small = _arc_factors(u2, step)
+    # Each row is the running sum of the start value and the steps' increments (in place).
+    nodes = np.empty((3, half.size + 1))
+    nodes[:, 0] = x0, y0, psi0
+    psi = nodes[2]
+    np.multiply(half, 2.0, out=psi[1:])
+    np.add.accumulate(psi, out=psi)
+    mid = psi[:-1] + half
+    c, s = np.cos(mid), np.sin(mid)
+    chord = u1 * step * scale
+    np.multiply(chord, c, out=nodes[0, 1:])
+    np.multiply(chord, s, out=nodes[1, 1:])
+    np.add.accumulate(nodes[:2], axis=1, out=nodes[:2])
+    return nodes, (half, scale, safe, small, c, s, chord)
+
+
+def integrate_inputs(x0: float, y0: float, psi0: float, u1, u2, step: float) -> np.ndarray:
     """Exact integration of Eq. (2) for inputs constant over each grid step (arcs).
 
     Parameters
@@ -139,16 +180,10 @@ def integrate_inputs(x0: float, y0: float, psi0: float, u1, u2, step: float):
 
     Returns
     -------
-    x, y, psi : poses at the N + 1 grid nodes, ``psi`` unwrapped.
+    nodes : shape (3, N + 1), rows ``x, y, psi`` (poses at the N + 1 grid nodes, ``psi``
+    unwrapped); it unpacks as ``x, y, psi = nodes``.
     """
-    u1, u2 = np.asarray(u1, dtype=float), np.asarray(u2, dtype=float)
-    half, scale, _ = _arc_factors(u2, step)
-    psi = psi0 + np.concatenate(([0.0], np.cumsum(2.0 * half)))
-    chord = u1 * step * scale
-    mid = psi[:-1] + half
-    x = x0 + np.concatenate(([0.0], np.cumsum(chord * np.cos(mid))))
-    y = y0 + np.concatenate(([0.0], np.cumsum(chord * np.sin(mid))))
-    return x, y, psi
+    return _integrate(x0, y0, psi0, np.asarray(u1, dtype=float), u2, step)[0]
 
 
 def sine_basis(n_steps: int, n_basis: int) -> np.ndarray:
@@ -166,23 +201,27 @@ def step_jacobian(nodes, u1, u2, step: float) -> np.ndarray:
     Column 0 is ``d q_{k+1} / d u1_k``, column 1 ``d q_{k+1} / d u2_k``, with ``q_k`` held fixed; for a
     short step they tend to ``h X1`` and ``h X2``.
     """
-    psi = nodes[2]
-    half, scale, dscale = _arc_factors(u2, step)
-    mid = psi[:-1] + half
-    c, s = np.cos(mid), np.sin(mid)
-    chord = u1 * step * scale
-    dchord = 0.5 * step * step * u1 * dscale
-    jac = np.zeros((u1.size, 3, 2))
-    jac[:, 0, 0], jac[:, 1, 0] = step * scale * c, step * scale * s
-    jac[:, 0, 1] = dchord * c - 0.5 * step * chord * s
-    jac[:, 1, 1] = dchord * s + 0.5 * step * chord * c
+    u1 = np.asarray(u1, dtype=float)
+    half, scale, safe, small = _arc_factors(u2, step)
+    mid = np.asarray(nodes[2])[:-1] + half
+    arcs = (half, scale, safe, small, np.cos(mid), np.sin(mid), u1 * step * scale)
+    return _step_jacobian(u1, step, arcs)
+
+
+def _step_jacobian(u1, step: float, arcs) -> np.ndarray:
+    """:func:`step_jacobian` from the arcs of :func:`_integrate`."""
+    half, scale, safe, small, c, s, chord = arcs
+    dchord = 0.5 * step * step * u1 * _scale_slope(half, scale, safe, small)
+    turn = 0.5 * step * chord
+    jac = np.empty((u1.size, 3, 2))
+    along = step * scale
+    np.multiply(along, c, out=jac[:, 0, 0])
+    np.multiply(along, s, out=jac[:, 1, 0])
+    jac[:, 2, 0] = 0.0
+    np.subtract(dchord * c, turn * s, out=jac[:, 0, 1])
+    np.add(dchord * s, turn * c, out=jac[:, 1, 1])
     jac[:, 2, 1] = step
     return jac
-
-
-def _running(a) -> np.ndarray:
-    """``out[n] = sum_{k < n} a[k]`` along axis 0 (length N + 1)."""
-    return np.concatenate((np.zeros((1,) + a.shape[1:]), np.cumsum(a, axis=0)))
 
 
 def linear_response(nodes, jac, nu) -> np.ndarray:
@@ -202,19 +241,30 @@ def linear_response(nodes, jac, nu) -> np.ndarray:
     -------
     eta : (N + 1, 3) or (N + 1, 3, P).
     """
-    x, y, _ = nodes
-    forcing = np.einsum("kij,kj...->ki...", jac, nu)
-    fx, fy, fpsi = forcing[:, 0], forcing[:, 1], forcing[:, 2]
-    extra = (slice(None),) + (None,) * (fpsi.ndim - 1)
-    epsi = _running(fpsi)
-    ex = _running(fx) - y[extra] * epsi + _running(y[1:][extra] * fpsi)
-    ey = _running(fy) + x[extra] * epsi - _running(x[1:][extra] * fpsi)
-    return np.stack((ex, ey, epsi), axis=1)
+    nu = np.asarray(nu, dtype=float)
+    extra = (slice(None),) + (None,) * (nu.ndim - 2)
+    x, y = nodes[0][extra], nodes[1][extra]
+    # One running sum for the five the transport needs: F_x, F_y, F_psi, y_{k+1} F_psi, x_{k+1} F_psi.
+    sums = np.empty((nu.shape[0] + 1, 5) + nu.shape[2:])
+    sums[0] = 0.0
+    terms = sums[1:]
+    np.einsum("kij,kj...->ki...", jac, nu, out=terms[:, :3])
+    np.multiply(y[1:], terms[:, 2], out=terms[:, 3])
+    np.multiply(x[1:], terms[:, 2], out=terms[:, 4])
+    np.add.accumulate(terms, axis=0, out=terms)
+    eta = np.empty((nu.shape[0] + 1, 3) + nu.shape[2:])
+    epsi = sums[:, 2]
+    np.subtract(sums[:, 0], y * epsi, out=eta[:, 0])
+    eta[:, 0] += sums[:, 3]
+    np.add(sums[:, 1], x * epsi, out=eta[:, 1])
+    eta[:, 1] -= sums[:, 4]
+    eta[:, 2] = epsi
+    return eta
 
 
 def end_jacobian(nodes, jac) -> np.ndarray:
     """Derivative of the window's end pose in the inputs of every step, (3, N, 2) (for ``M``, step 4)."""
-    x, y, _ = nodes
+    x, y = nodes[0], nodes[1]
     out = np.transpose(jac, (1, 0, 2)).copy()
     out[0] -= (y[-1] - y[1:])[:, None] * jac[:, 2]
     out[1] += (x[-1] - x[1:])[:, None] * jac[:, 2]
@@ -228,16 +278,16 @@ def adjoint_gradient(nodes, jac, force) -> np.ndarray:
     ``sum_n w_n grad U(p_n) . eta_n`` for ``eta`` = :func:`linear_response` of a perturbation, without
     integrating one response per basis function.
     """
-    x, y, _ = nodes
-    a, b = force[:, 0], force[:, 1]
-    tail_a = np.cumsum(a[::-1])[::-1][1:]  # sum over n > k
-    tail_b = np.cumsum(b[::-1])[::-1][1:]
-    tail_ay = np.cumsum((a * y)[::-1])[::-1][1:]
-    tail_bx = np.cumsum((b * x)[::-1])[::-1][1:]
-    costate_psi = -(tail_ay - y[1:] * tail_a) + (tail_bx - x[1:] * tail_b)
-    return (
-        tail_a[:, None] * jac[:, 0] + tail_b[:, None] * jac[:, 1] + costate_psi[:, None] * jac[:, 2]
-    )
+    x, y = nodes[0], nodes[1]
+    terms = np.empty((x.size, 4))  # force_n and its moments y_n a_n, x_n b_n
+    terms[:, :2] = force
+    np.multiply(force[:, 0], y, out=terms[:, 2])
+    np.multiply(force[:, 1], x, out=terms[:, 3])
+    tails = np.add.accumulate(terms[::-1], axis=0)[-2::-1]  # sums over n > k, for k < N
+    costate = tails[:, :3].copy()  # d/dq_{k+1} of the sum: position, and heading below
+    tail_a, tail_b, tail_ay, tail_bx = tails.T
+    costate[:, 2] = (tail_bx - x[1:] * tail_b) - (tail_ay - y[1:] * tail_a)
+    return np.einsum("ki,kij->kj", costate, jac)
 
 
 # ---------------------------------------------------------------------------------- deformation
@@ -299,39 +349,41 @@ class _Window:
         self.centres, self.radius, self.d0 = centres, radius, d0
         self.u_out = float(obstacle_potential(radius, radius, d0).sum())
         self.u1_min = u1_min
-        self.end_tol = np.asarray(end_tol, dtype=float)
+        self.end_tol = tuple(float(t) for t in end_tol)
         # Weight on the heading row of the end constraint: a length, so the rows compare in metres.
         self.weights = np.array([1.0, 1.0, basis.shape[0] * step])
+        # Trapezoid rule of Eq. (10) on the grid, one weight per node (a column).
+        self.trapezoid = np.full((basis.shape[0] + 1, 1), step)
+        self.trapezoid[[0, -1]] = 0.5 * step
 
-    def integrate(self, u1, u2):
-        return integrate_inputs(*self.start, u1, u2, self.h)
-
-    def end_error(self, nodes) -> np.ndarray:
+    def end_error(self, nodes) -> tuple[float, float]:
         """``(position, heading)`` distance of the window's end to the original pose at ``s_b``."""
-        x, y, psi = nodes
-        return np.array(
-            [
-                math.hypot(x[-1] - self.target[0], y[-1] - self.target[1]),
-                abs(psi[-1] - self.target[2]),
-            ]
-        )
+        ex, ey, epsi = (nodes[:, -1] - self.target).tolist()
+        return math.hypot(ex, ey), abs(epsi)
+
+    def _joined(self, nodes, fraction: float) -> bool:
+        """Whether the window's end is within ``fraction`` of ``end_tol`` of the original pose."""
+        position, heading = self.end_error(nodes)
+        return position <= fraction * self.end_tol[0] and heading <= fraction * self.end_tol[1]
 
     def evaluate(self, nodes):
         """``Y`` (Eq. 10 less its floor), excess potential and its gradient per node, min margin."""
-        dx = nodes[0][:, None] - self.centres[:, 0]
-        dy = nodes[1][:, None] - self.centres[:, 1]
-        z = np.hypot(dx, dy)
-        u, grad = _field(dx, dy, z, self.radius, self.d0)
+        offsets = nodes[:2].T[:, None, :] - self.centres
+        z = np.hypot(offsets[..., 0], offsets[..., 1])
+        u, grad = _field(offsets, z, self.radius, self.d0)
         excess = u - self.u_out
-        y_total = float(self.h * (np.sum(excess) - 0.5 * (excess[0] + excess[-1])))  # trapezoid
-        return y_total, grad, float(np.min(z - self.radius, initial=np.inf))
+        # Trapezoid rule; np.add.reduce is np.sum without its Python wrapper (see the module doc).
+        y_total = float(self.h * (np.add.reduce(excess) - 0.5 * (excess[0] + excess[-1])))
+        margin = np.minimum.reduce(z - self.radius, axis=None, initial=np.inf)
+        return y_total, grad, float(margin)
 
     def constraint(self, nodes, jac):
-        """Pseudo-inverse of ``M`` (3, 2q) (heading row weighted) and the projector onto its null space."""
-        ej = end_jacobian(nodes, jac)
-        m = np.hstack((ej[:, :, 0] @ self.basis, ej[:, :, 1] @ self.basis)) * self.weights[:, None]
-        pinv = _pinv_wide(m)
-        return pinv * self.weights[None, :], np.eye(2 * self.q) - pinv @ m
+        """``M`` (3, 2q) and the pseudo-inverse of ``M`` with its heading row weighted, scaled so
+        that ``-pinv @ e`` is the weighted minimum-norm correction of an end error ``e``; the
+        projection onto the null space of ``M`` is ``g - pinv @ (M @ g)``."""
+        m = (end_jacobian(nodes, jac).transpose(0, 2, 1) @ self.basis).reshape(3, 2 * self.q)
+        weights = self.weights
+        return _pinv_wide(m * weights[:, None]) * weights, m
 
     def apply(self, u1, u2, lam):
         """Inputs plus the perturbation of coefficients ``lam`` (Eq. 9), ``u1`` kept >= ``u1_min``."""
@@ -347,39 +399,38 @@ class _Window:
         small update is second order), fresh ones the rest.
         """
         for k in range(max_steps + 1):
-            nodes = self.integrate(u1, u2)
-            if k == max_steps or np.all(self.end_error(nodes) <= 0.01 * self.end_tol):
+            nodes, arcs = _integrate(*self.start, u1, u2, self.h)
+            if k == max_steps or self._joined(nodes, 0.01):
                 break
             if pinv is None or k >= 2:
-                pinv, _ = self.constraint(nodes, step_jacobian(nodes, u1, u2, self.h))
-            residual = np.array([nodes[0][-1], nodes[1][-1], nodes[2][-1]]) - self.target
-            u1, u2 = self.apply(u1, u2, -pinv @ residual)
-        ok = bool(np.all(self.end_error(nodes) <= self.end_tol))
-        return u1, u2, nodes, step_jacobian(nodes, u1, u2, self.h), ok
+                pinv, _ = self.constraint(nodes, _step_jacobian(u1, self.h, arcs))
+            u1, u2 = self.apply(u1, u2, pinv @ (self.target - nodes[:, -1]))
+        return u1, u2, nodes, _step_jacobian(u1, self.h, arcs), self._joined(nodes, 1.0)
 
     def gradient(self, nodes, jac, grad):
         """Gradient of ``Y`` in the 2q coefficients (step 3), via the costate (:func:`adjoint_gradient`)."""
-        weights = np.full(nodes[0].size, self.h)
-        weights[0] = weights[-1] = 0.5 * self.h  # trapezoid rule of Eq. (10)
-        per_step = adjoint_gradient(nodes, jac, weights[:, None] * grad)
-        return np.concatenate((per_step[:, 0] @ self.basis, per_step[:, 1] @ self.basis))
+        per_step = adjoint_gradient(nodes, jac, self.trapezoid * grad)
+        return (self.basis.T @ per_step).T.ravel()
 
     def largest_move(self, nodes, jac, lam) -> float:
         """Largest point displacement of the linearised response to coefficients ``lam`` (m)."""
-        nu = np.stack((self.basis @ lam[: self.q], self.basis @ lam[self.q :]), axis=1)
-        eta = linear_response(nodes, jac, nu)
-        return float(np.sqrt(np.max(eta[:, 0] ** 2 + eta[:, 1] ** 2)))
+        eta = linear_response(nodes, jac, self.basis @ lam.reshape(2, self.q).T)
+        return math.sqrt(np.maximum.reduce(eta[:, 0] ** 2 + eta[:, 1] ** 2))
 
 
 def _pinv_wide(m, rcond: float = 1e-7) -> np.ndarray:
     """Pseudo-inverse of a wide matrix (3, n) through its 3 x 3 Gram matrix.
 
     Directions with singular value below ``rcond`` times the largest are dropped (a rank-deficient
-    ``M``, e.g. a window too short to steer, gives a least-squares correction, not a blow-up).
+    ``M``, e.g. a window too short to steer, gives a least-squares correction, not a blow-up). The
+    eigendecomposition is LAPACK's ``dsyevd`` called directly: ``numpy.linalg.eigh`` spends most
+    of its time on argument checks for a 3 x 3 matrix.
     """
-    w, v = np.linalg.eigh(m @ m.T)
+    w, v, _ = dsyevd(m @ m.T)  # eigenvalues ascending
     keep = w > rcond**2 * w[-1]
-    return m.T @ ((v[:, keep] / w[keep]) @ v[:, keep].T)
+    if np.count_nonzero(keep) < w.size:
+        w, v = w[keep], v[:, keep]
+    return m.T @ ((v / w) @ v.T)
 
 
 def _tie_broken_centres(nodes, centres, tolerance: float):
@@ -390,11 +441,14 @@ def _tie_broken_centres(nodes, centres, tolerance: float):
     ``centres`` itself when no centre is that close.
     """
     x, y, psi = nodes
+    nearest = np.argmin(
+        (x[:, None] - centres[:, 0]) ** 2 + (y[:, None] - centres[:, 1]) ** 2, axis=0
+    )
     out = centres
-    for i, (px, py) in enumerate(centres):
-        k = int(np.argmin((x - px) ** 2 + (y - py) ** 2))
+    for i, k in enumerate(nearest.tolist()):
         if k == 0 or k == x.size - 1:
             continue
+        px, py = centres[i].tolist()
         c, s = math.cos(psi[k]), math.sin(psi[k])
         lateral = -(px - x[k]) * s + (py - y[k]) * c
         if abs(lateral) < tolerance:
@@ -513,8 +567,8 @@ def deform_path(
         if tie is not centres:
             _, grad = potential_field(nodes[0], nodes[1], tie, win.radius, d0)
         g = win.gradient(nodes, jac, grad)
-        pinv, projector = win.constraint(nodes, jac)
-        direction = -projector @ g
+        pinv, m = win.constraint(nodes, jac)
+        direction = pinv @ (m @ g) - g  # -g projected onto the null space of M
         slope = -float(g @ direction)
         if not slope > 1e-12 * float(g @ g):
             status, reason = "local_minimum", "the projected gradient vanishes inside a disc"
@@ -555,7 +609,7 @@ def deform_path(
             "converged",
             f"{reason}; every window point clears R_d_hat (not the clearance)",
         )
-    end_error = win.end_error(win.integrate(u1, u2))
+    end_error = win.end_error(nodes)
     return DeformationResult(
         status=status,
         path=new_path,

@@ -26,6 +26,11 @@ is applied to the frame's increment of ``omega_hat`` and the result rescaled int
 ``|omega_hat| <= omega_max``, which the exact step alone does not guarantee. Re-acquisition after
 a drop-out uses the held-measurement form of ``x_hat(t_i) = x(t_i)`` (:func:`reacquisition_gain`).
 
+Two forms of the same discrete-time estimator: :class:`FastEstimatorBank` advances ``n`` slots as
+numpy arrays (studies over many streams), :class:`FastEstimator` one track in Python floats (the
+agent, which tracks one or two obstacles at a time: numpy's per-call cost dominates arrays of a few
+elements). They agree to rounding.
+
 Held-measurement bias. With the paper's gains at 20 Hz the frame is long compared with the error
 loop (``38.7 rad/s x 0.05 s = 1.9 rad``), and ``omega_e`` sampled at the frame ends settles at
 0.966 of a constant ``omega`` (3.5% low, so ``L_hat`` 3.6% high); at 100 Hz the factor is 0.99994.
@@ -41,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from vision_avoid_env.unicycle import wrap_angle_in_place
+from vision_avoid_env.unicycle import wrap_angle, wrap_angle_in_place
 
 #: Lower guard on ``theta_hat`` (1/m): ``L_hat`` and ``z_hat`` stay finite (at most 1e6 m).
 THETA_FLOOR = 1e-6
@@ -439,3 +444,132 @@ def obstacle_centre(x: float, y: float, psi: float, z_hat, beta) -> np.ndarray:
     lam = psi - np.asarray(beta, dtype=float)
     z_hat = np.asarray(z_hat, dtype=float)
     return np.stack([x + z_hat * np.cos(lam), y + z_hat * np.sin(lam)], axis=-1)
+
+
+# ---------------------------------------------------------------------------------- one track
+def regressor_norm(alpha: float, beta: float, v: float) -> float:
+    """``|f|`` of Eq. (18) for one track, in Python floats (:func:`regressor` for arrays)."""
+    half = 0.5 * alpha
+    s = math.sin(half)
+    return math.hypot(2.0 * v * s * s * math.cos(beta), v * math.tan(half) * math.sin(beta))
+
+
+def _zoh_axis(rows, x: float, omega_hat: float, omega_e: float, phi: float):
+    """One axis over one frame, ``E_s [x, omega_hat, omega_e, phi]`` (:func:`zoh_transition`), for
+    the three entries that evolve; ``rows`` are the first three rows of ``E_s``."""
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3) = rows
+    return (
+        a0 * x + a1 * omega_hat + a2 * omega_e + a3 * phi,
+        b0 * x + b1 * omega_hat + b2 * omega_e + b3 * phi,
+        c0 * x + c1 * omega_hat + c2 * omega_e + c3 * phi,
+    )
+
+
+class FastEstimator:
+    """One track of the fast estimator in Python floats: one slot of :class:`FastEstimatorBank`.
+
+    The same discrete-time estimator, Eqs. (21)-(27) and (33)-(35): the zero-order-hold transition
+    of :func:`zoh_transition`, the projection of Eq. (22) on the frame's increment of
+    ``omega_hat`` then the rescale into the ball, the re-acquisition rule of
+    :func:`reacquisition_gain`, Remark 1's hold and :data:`THETA_FLOOR`, written out per axis
+    (alpha, beta). An agent tracks one or two obstacles at a time; in floats a frame costs a few
+    microseconds, where numpy spends tens on arrays of a few elements. The bank is the form for
+    many slots at once (studies); the two agree to rounding (tests/test_estimator.py).
+
+    A fresh track has ``x_hat = 0`` and is not tracking; :meth:`reset` starts it on an obstacle.
+    Read, do not set: ``tracking`` (``s`` of the last frame), ``age`` (seconds since
+    :meth:`reset`), ``theta_hat`` (Eq. 25, held where unusable), ``alpha``, ``beta`` (this frame's
+    angles: measured, or the open-loop prediction of Eq. 34 where ``s = 0``).
+    """
+
+    def __init__(self, gains: EstimatorGains, dt: float):
+        self.gains = gains
+        self.dt = float(dt)
+        transition = zoh_transition(gains, self.dt)
+        self._rows = tuple(transition[s].T[:3].tolist() for s in (0, 1))  # E_0, E_1
+        self._kappa_dt = reacquisition_gain(gains, self.dt) * self.dt
+        self._inner = gains.omega_max / math.sqrt(1.0 + gains.eps)
+        self._start(0.0, 0.0)
+        self.tracking = False
+        self.alpha = math.pi / 2.0
+
+    def _start(self, alpha: float, beta: float) -> None:
+        w1, w2 = self.gains.omega0
+        self._axes = ((alpha, w1, w1), (beta, w2, w2))  # per axis: x_hat, omega_hat, omega_e
+        self.theta_hat = 1.0 / self.gains.l_max
+        self.alpha, self.beta = alpha, beta
+        self.age = 0.0
+
+    def reset(self, alpha: float, beta: float) -> None:
+        """(Re)start on a new obstacle measured at ``(alpha, beta)``, as
+        :meth:`FastEstimatorBank.reset_slots`: ``x_hat = x``, ``omega_hat = omega_e = omega0``,
+        ``theta_hat = 1 / l_max``, ``age = 0``, tracking."""
+        self._start(alpha, beta)
+        self.tracking = True
+
+    def step(
+        self, s: bool, alpha: float, beta: float, v: float, r: float, f_norm: float | None = None
+    ) -> None:
+        """Advance one frame with the measurement ``(alpha, beta)`` held over it (Eq. 33: measured
+        where ``s``; ignored otherwise), as :meth:`FastEstimatorBank.step` for one slot. ``f_norm``
+        is ``|f|`` of Eq. (18) at ``(alpha, beta, v)`` if the caller has it (read only where ``s``)."""
+        (xa, wa, ea), (xb, wb, eb) = self._axes
+        if s:
+            if not self.tracking:  # re-acquisition: x_hat = x + kappa (omega_hat + phi) dt
+                xa = alpha + self._kappa_dt * wa
+                xb = beta + self._kappa_dt * (wb + r)
+            xa, xb = xa - alpha, wrap_angle(xb - beta)  # x_tilde
+            self.alpha, self.beta = alpha, beta
+        else:  # Eq. (34): the predictor runs open loop on x_hat itself
+            xb = wrap_angle(xb)
+            self.alpha, self.beta = xa, xb
+            alpha = beta = 0.0
+        rows = self._rows[1 if s else 0]
+        xa, na, ea = _zoh_axis(rows, xa, wa, ea, 0.0)
+        xb, nb, eb = _zoh_axis(rows, xb, wb, eb, r)
+        if math.hypot(na, nb) > self._inner:
+            na, nb = self._project(wa, wb, na, nb)
+        self._axes = ((xa + alpha, na, ea), (xb + beta, nb, eb))
+        if s:  # Eq. (25) where |f| is usable (Remark 1); otherwise hold
+            if f_norm is None:
+                f_norm = regressor_norm(alpha, beta, v)
+            if f_norm > self.gains.f_min:
+                self.theta_hat = max(math.hypot(ea, eb) / f_norm, THETA_FLOOR)
+        self.tracking = bool(s)
+        self.age += self.dt
+
+    def _project(self, wa: float, wb: float, na: float, nb: float) -> tuple[float, float]:
+        """:func:`projection` (Eq. 22) on the increment from ``omega_hat = (wa, wb)`` to
+        ``(na, nb)``, then the rescale into the ball ``|omega_hat| <= omega_max``."""
+        g = self.gains
+        ya, yb = na - wa, nb - wb
+        norm2 = wa * wa + wb * wb
+        tmax2 = g.omega_max * g.omega_max
+        big_f = ((g.eps + 1.0) * norm2 - tmax2) / (g.eps * tmax2)
+        ty = wa * ya + wb * yb
+        if big_f > 0.0 and ty > 0.0:
+            scale = big_f * ty / norm2
+            ya, yb = ya - scale * wa, yb - scale * wb
+        oa, ob = wa + ya, wb + yb
+        shrink = g.omega_max / max(math.hypot(oa, ob), g.omega_max)
+        return oa * shrink, ob * shrink
+
+    @property
+    def l_hat(self) -> float:
+        """Size estimate ``L_hat = 1 / theta_hat`` of Eq. (25) (m); not clipped to the priors."""
+        return 1.0 / self.theta_hat
+
+    @property
+    def x_hat(self) -> tuple[float, float]:
+        """Predictor state ``(alpha_hat, beta_hat)`` (rad), as :attr:`FastEstimatorBank.x_hat`."""
+        return self._axes[0][0], self._axes[1][0]
+
+    @property
+    def omega_hat(self) -> tuple[float, float]:
+        """Adaptive estimate ``omega_hat`` of ``omega = theta f`` (rad/s)."""
+        return self._axes[0][1], self._axes[1][1]
+
+    @property
+    def omega_e(self) -> tuple[float, float]:
+        """Filtered estimate ``omega_e = C(s) omega_hat``, Eq. (23) (rad/s)."""
+        return self._axes[0][2], self._axes[1][2]

@@ -300,9 +300,10 @@ class PathFollower:
         self._update_errors(x, y, psi)
         self.v_e = v_meas - self.v_d
         kappa = self._kappa  # at the target, from _update_errors
-        end_x, end_y = x - self.path.x.item(-1), y - self.path.y.item(-1)
-        if self.s >= self.path.length - _END_TOL and math.hypot(end_x, end_y) <= g.goal_tolerance:
-            self.done = True
+        if self.s >= self.path.length - _END_TOL:  # the target is at the end: is the robot?
+            end_x, end_y = x - self.path.x.item(-1), y - self.path.y.item(-1)
+            if math.hypot(end_x, end_y) <= g.goal_tolerance:
+                self.done = True
         if self.done:
             self.saturated = False
             return self.v_min, 0.0

@@ -102,6 +102,22 @@ def forget_passed(released: dict, x: float, y: float, psi: float, sensor_range: 
             del released[key]
 
 
+def planning_discs(beliefs: dict, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (m, 2) and radii (m,) of the believed discs as planned on, in the order of ``beliefs``.
+
+    ``R_d_hat`` is capped at :data:`PLANNING_RADIUS_CAP`. When the robot at ``(x, y)`` is already
+    inside a believed disc (it grew, or moved with a new estimate), the disc is shrunk to end
+    :data:`INSIDE_MARGIN` from the robot: plan to leave it rather than demand the impossible. In
+    Python floats: there are one or two beliefs at a time.
+    """
+    radii = []
+    for belief in beliefs.values():
+        cx, cy = belief.centre
+        reach = max(math.hypot(cx - x, cy - y) - INSIDE_MARGIN, 1e-3)
+        radii.append(min(belief.r_d, PLANNING_RADIUS_CAP, reach))
+    return np.array([belief.centre for belief in beliefs.values()], dtype=float), np.array(radii)
+
+
 class Planner:
     """Criterion, deformation, revert and following on top of obstacle beliefs (module docstring)."""
 
@@ -131,15 +147,8 @@ class Planner:
     # ------------------------------------------------------------------ per frame
     def command(self, t: float, x: float, y: float, psi: float, v: float, dt: float, beliefs: dict):
         """Speed and yaw rate for this frame given ``beliefs`` (key -> :class:`Belief`)."""
-        keys = list(beliefs)
-        if keys:
-            centres = np.array([beliefs[k].centre for k in keys])
-            r_d = np.minimum([beliefs[k].r_d for k in keys], PLANNING_RADIUS_CAP)
-            # Already inside a believed disc (it grew, or moved with a new estimate): plan to leave it,
-            # with the disc shrunk to pass just outside the robot, rather than demand the impossible.
-            dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
-            r_d = np.minimum(r_d, np.maximum(dist - INSIDE_MARGIN, 1e-3))
-            self._plan(t, x, y, psi, keys, centres, r_d)
+        if beliefs:
+            self._plan(t, x, y, psi, list(beliefs), *planning_discs(beliefs, x, y))
         if self.deformed_for and self._may_revert(x, y, beliefs):
             self._switch(self.original, x, y, psi)
             self.events.append(
@@ -205,10 +214,7 @@ class Planner:
                 return False
         if not beliefs:
             return True
-        centres = np.array([b.centre for b in beliefs.values()])
-        r_d = np.minimum([b.r_d for b in beliefs.values()], PLANNING_RADIUS_CAP)
-        dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
-        r_d = np.minimum(r_d, np.maximum(dist - INSIDE_MARGIN, 1e-3))
+        centres, r_d = planning_discs(beliefs, x, y)
         s0 = self.original.project(x, y).s
         return not path_criterion(
             self.original, s0, s0 + self.settings.lookahead, centres, r_d

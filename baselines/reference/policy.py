@@ -27,7 +27,14 @@ from vision_avoid_env.config import EnvConfig
 
 from ..policy import BasePolicy, action_from_inputs
 from .bounds import d_omega, danger_radius, gamma_1, gamma_2, gamma_c, mu_omega
-from .estimator import CAMERA_20HZ_GAINS, PAPER_GAINS, EstimatorGains, FastEstimatorBank, regressor
+from .estimator import (
+    ALPHA_GUARD,
+    CAMERA_20HZ_GAINS,
+    PAPER_GAINS,
+    EstimatorGains,
+    FastEstimator,
+    regressor_norm,
+)
 from .follower import FollowerGains
 from .planner import Belief, Planner, PlannerSettings, forget_passed
 
@@ -66,10 +73,8 @@ def slot_beliefs(layer, ready: np.ndarray) -> dict:
     """A belief layer's beliefs: its remembered ones plus every slot with an estimate that is
     ``ready`` (tracked long enough), keyed by ``(slot, generation)``."""
     out = dict(layer.released)
-    for i in np.flatnonzero(layer.has_estimate & ready):
-        out[(int(i), int(layer.generation[i]))] = Belief(
-            layer.centre[i], float(layer.r_d[i]), True, 0.0
-        )
+    for i in (layer.has_estimate & ready).nonzero()[0].tolist():
+        out[(i, int(layer.generation[i]))] = Belief(layer.centre[i], float(layer.r_d[i]), True, 0.0)
     return out
 
 
@@ -85,7 +90,15 @@ def estimates_table(layer) -> dict:
 
 
 class FastEstimatorBeliefs:
-    """Per-slot fast estimators turned into obstacle beliefs (centre, danger radius)."""
+    """Per-slot fast estimators turned into obstacle beliefs (centre, danger radius).
+
+    Each slot has a :class:`~baselines.reference.estimator.FastEstimator`, advanced only while the
+    slot is bound (its state is meaningless otherwise: a new binding resets it). The camera has a
+    handful of slots, one or two of them bound at a time, so the slots are visited one by one in
+    Python floats. The belief-layer interface (:class:`PlannerPolicy`) is the per-slot arrays
+    ``l_hat`` (NaN where unbound), ``z_hat``, ``centre``, ``r_d``, ``has_estimate``,
+    ``generation`` and the ``released`` beliefs.
+    """
 
     def __init__(
         self,
@@ -114,102 +127,110 @@ class FastEstimatorBeliefs:
         self.n = config.camera.n_slots
 
     def reset(self) -> None:
-        self.bank = FastEstimatorBank(self.gains, self.config.dt, self.n)
-        self.generation = np.zeros(self.n, dtype=int)
-        self.prev_age = np.zeros(self.n)
-        self.prev_bound = np.zeros(self.n, dtype=bool)
-        self.centre = np.zeros((self.n, 2))
-        self.r_d = np.full(self.n, math.inf)
-        self.l_hat = np.full(self.n, math.nan)
-        self.z_hat = np.full(self.n, math.nan)
-        self.has_estimate = np.zeros(self.n, dtype=bool)
-        self.weight = np.zeros(self.n)
-        self.weighted_theta = np.zeros(self.n)
+        n = self.n
+        self.tracks = [FastEstimator(self.gains, self.config.dt) for _ in range(n)]
+        self.generation = np.zeros(n, dtype=int)
+        self.centre = np.zeros((n, 2))
+        self.r_d = np.full(n, math.inf)
+        self.l_hat = np.full(n, math.nan)
+        self.z_hat = np.full(n, math.nan)
+        self.has_estimate = np.zeros(n, dtype=bool)
         self.released: dict = {}
-        self._f_norm = None
+        self._was_bound = [False] * n
+        self._age = [0.0] * n  # the camera's track age of the slot's last bound frame
+        # Fused size: sums of |f|^2 and |f|^2 theta_hat over the track (_size).
+        self._weight = [0.0] * n
+        self._weighted_theta = [0.0] * n
+        self._bound: list = []  # (slot, |f| or None where not measured) of this frame
 
     def observe(
         self, camera: np.ndarray, x: float, y: float, psi: float, v: float, t: float
     ) -> None:
-        """Slot bookkeeping and belief update from this frame's measurements (before the command)."""
-        s, alpha, beta, _, age = camera.T
-        measured = s > 0.5
-        bound = measured | (age > 0.0)
-        if not (bound.any() or self.prev_bound.any()):
-            forget_passed(
-                self.released, x, y, psi, self.config.camera.sensor_range
-            )  # nothing tracked: only the remembered beliefs age out
-            return
-        fresh = bound & (~self.prev_bound | (age < self.prev_age))
-        for i in np.flatnonzero((fresh | (~bound & self.prev_bound)) & self.has_estimate):
-            self.released[(i, int(self.generation[i]))] = Belief(
-                self.centre[i].copy(), self.r_d[i], False, t
-            )
-        if fresh.any():
-            self.bank.reset_slots(fresh, alpha, beta)
-            self.generation[fresh] += 1
-            self.has_estimate[fresh] = False
-            self.weight[fresh] = 0.0
-            self.weighted_theta[fresh] = 0.0
-        self.has_estimate &= bound
-        self.prev_age, self.prev_bound = age.copy(), bound
+        """Slot bookkeeping and belief update from this frame's measurements (before the command).
 
-        upd = measured & bound
-        f_norm = np.hypot(*regressor(alpha, beta, v))
-        self._f_norm = f_norm  # reused by step(): the same |f| where measured
-        l_hat = self._size(upd, f_norm)
-        if upd.any():
-            # np.minimum(np.maximum(.)) is np.clip without its Python-level overhead.
-            clipped = np.minimum(np.maximum(alpha, 1e-9), math.pi - 1e-9)
-            z_hat = l_hat / np.tan(clipped / 2.0)
-            bearing = psi - beta
-            r_d = self._danger_radius(l_hat, f_norm)
-            self.centre[upd, 0] = (x + z_hat * np.cos(bearing))[upd]
-            self.centre[upd, 1] = (y + z_hat * np.sin(bearing))[upd]
-            self.r_d[upd] = r_d[upd]
-            self.z_hat[upd] = z_hat[upd]
-            self.has_estimate |= upd
-        self.l_hat = np.where(bound, l_hat, math.nan)
+        A slot is bound while measured or its track age is positive; it is a fresh track when it
+        becomes bound or its age drops (reassigned). Releasing a slot keeps its last belief.
+        """
+        bound = []
+        for i, (s, alpha, beta, _, age) in enumerate(camera.tolist()):
+            measured = s > 0.5
+            if measured or age > 0.0:
+                f_norm = regressor_norm(alpha, beta, v) if measured else None
+                self._update_slot(i, measured, alpha, beta, age, f_norm, x, y, psi, t)
+                bound.append((i, f_norm))
+            elif self._was_bound[i]:
+                self._release(i, t)
+        self._bound = bound
         forget_passed(self.released, x, y, psi, self.config.camera.sensor_range)
 
-    def _danger_radius(self, l_hat: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
-        """``R_d_hat`` per slot. Eq. (31) (policies ``paper``, ``guaranteed_min``) is Proposition 1's bound
-        on the estimator's own ``L_hat`` (Eq. 25), so it uses that one; ``estimate`` uses ``l_hat``."""
+    def _release(self, i: int, t: float) -> None:
+        """Slot ``i`` no longer holds its track: remember its belief, if any."""
+        if self.has_estimate[i]:
+            self.released[(i, int(self.generation[i]))] = Belief(
+                self.centre[i].copy(), float(self.r_d[i]), False, t
+            )
+        self.has_estimate[i] = False
+        self.l_hat[i] = math.nan
+        self._was_bound[i] = False
+
+    def _update_slot(self, i, measured, alpha, beta, age, f_norm, x, y, psi, t) -> None:
+        """A bound slot's size (Eq. 25, fused), and where measured its range (Eq. 26), centre
+        (Eq. 27) and danger radius."""
+        track = self.tracks[i]
+        if not self._was_bound[i] or age < self._age[i]:  # a fresh track
+            self._release(i, t)
+            track.reset(alpha, beta)
+            self.generation[i] += 1
+            self._weight[i] = self._weighted_theta[i] = 0.0
+        self._was_bound[i], self._age[i] = True, age
+        l_hat = self._size(i, measured, f_norm)
+        if measured:
+            z_hat = l_hat / math.tan(0.5 * min(max(alpha, ALPHA_GUARD), math.pi - ALPHA_GUARD))
+            bearing = psi - beta
+            self.centre[i] = (x + z_hat * math.cos(bearing), y + z_hat * math.sin(bearing))
+            self.r_d[i] = self._danger_radius(track, l_hat, f_norm)
+            self.z_hat[i] = z_hat
+            self.has_estimate[i] = True
+        self.l_hat[i] = l_hat
+
+    def _danger_radius(self, track: FastEstimator, l_hat: float, f_norm: float) -> float:
+        """``R_d_hat`` of a slot. Eq. (31) (policies ``paper``, ``guaranteed_min``) is Proposition 1's
+        bound on the estimator's own ``L_hat`` (Eq. 25), so it uses that one; ``estimate`` uses
+        ``l_hat``."""
         task = self.config.task
         if self.policy not in ("paper", "guaranteed_min"):
             return danger_radius(
                 self.policy, l_hat, task.safety_distance, task.l_max, None, self.margin
             )
-        g1 = gamma_1(
-            self.bank.age, self.gains, self._mu, self._d_om, tracking_term=self._tracking_term
-        )
+        g1 = gamma_1(track.age, self.gains, self._mu, self._d_om, tracking_term=self._tracking_term)
         g2 = gamma_2(g1, f_norm)
-        return danger_radius(self.policy, self.bank.l_hat, task.safety_distance, task.l_max, g2)
+        return danger_radius(self.policy, track.l_hat, task.safety_distance, task.l_max, g2)
 
-    def _size(self, measured: np.ndarray, f_norm: np.ndarray) -> np.ndarray:
-        """``L_hat`` per slot: Eq. (25) per frame, or fused over the track (``size="fused"``).
+    def _size(self, i: int, measured: bool, f_norm: float | None) -> float:
+        """``L_hat`` of slot ``i``: Eq. (25) per frame, or fused over the track (``size="fused"``).
 
         Fused: ``theta`` is constant, and Eq. (17) reads ``omega = theta f``, so the per-frame Eq. (25)
         values are combined by weighted least squares, ``theta_bar = sum |f|^2 theta_hat / sum |f|^2``
         over the measured frames after the first ``settle`` seconds of the track.
         """
-        theta = self.bank.theta_hat
+        track = self.tracks[i]
+        theta = track.theta_hat
         if self.size == "instantaneous":
             return 1.0 / theta
-        use = measured & (self.bank.age >= self.settle) & (f_norm > self.gains.f_min)
-        w = np.where(use, f_norm * f_norm, 0.0)
-        self.weight += w
-        self.weighted_theta += w * theta
-        weighted = self.weight > 0.0
-        fused = self.weighted_theta / np.where(weighted, self.weight, 1.0)
-        return 1.0 / np.where(weighted, fused, theta)
+        if measured and track.age >= self.settle and f_norm > self.gains.f_min:
+            w = f_norm * f_norm
+            self._weight[i] += w
+            self._weighted_theta[i] += w * theta
+        if self._weight[i] > 0.0:
+            theta = self._weighted_theta[i] / self._weight[i]
+        return 1.0 / theta
 
     def step(self, camera: np.ndarray, v: float, r_cmd: float) -> None:
-        """Advance the estimators over the coming frame with the commanded yaw rate held."""
-        if not self.prev_bound.any():
-            return  # no slot is tracked: every estimator is reset when its slot is bound
-        s, alpha, beta = camera[:, 0] > 0.5, camera[:, 1], camera[:, 2]
-        self.bank.step(s, alpha, beta, v, r_cmd, f_norm=self._f_norm)
+        """Advance the bound slots' estimators over the coming frame with the commanded yaw rate
+        held (``|f|`` is this frame's, from :meth:`observe`)."""
+        for i, f_norm in self._bound:
+            s, alpha, beta = camera[i, :3].tolist()
+            self.tracks[i].step(s > 0.5, alpha, beta, v, r_cmd, f_norm)
 
     def beliefs(self, ready: np.ndarray) -> dict:
         """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""
@@ -261,7 +282,7 @@ class PlannerPolicy(BasePolicy):
 
     def act(self, observation) -> np.ndarray:
         camera = observation["camera"].reshape(-1, 5).astype(float)
-        x, y, psi, v, _ = (float(u) for u in observation["ego"])
+        x, y, psi, v, _ = observation["ego"].tolist()
         est = self.estimates
         est.observe(camera, x, y, psi, v, self.t)
         beliefs = est.beliefs(camera[:, 4] >= self.min_track_age - 1e-9)
@@ -331,5 +352,6 @@ class ReferencePolicy(PlannerPolicy):
         ``trace["l_hat_eq25"]``."""
         out = super().diagnostics()
         est = self.estimates
-        out["trace"]["l_hat_eq25"] = np.where(est.has_estimate, est.bank.l_hat, math.nan)
+        eq25 = np.array([track.l_hat for track in est.tracks])
+        out["trace"]["l_hat_eq25"] = np.where(est.has_estimate, eq25, math.nan)
         return out
