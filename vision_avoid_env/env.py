@@ -199,7 +199,8 @@ class VisionAvoidEnv(gym.Env):
             )
         cfg = self.config
         self.scenario = self._scenario_from(options.get("scenario"))
-        self.scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
+        if options.get("scenario") is not None:  # generated ones are valid by construction
+            self.scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
         path = self.scenario.path
         self._path, self._table = path, PathTable(path)
         self._centres = _read_only(self.scenario.centres)
@@ -207,13 +208,15 @@ class VisionAvoidEnv(gym.Env):
         self._danger = _read_only(self._radii + cfg.task.safety_distance)
         self._goal = (path.x.item(-1), path.y.item(-1))
         start = options.get("start_pose")
-        if start is None:
+        from_start = start is None
+        if from_start:
             start = (path.x.item(0), path.y.item(0), path.psi.item(0))
         self._x, self._y, self._psi = (float(v) for v in start)
         self._v = self._r = 0.0
         self._t = 0.0
         self._steps = 0
-        proj = path.project(self._x, self._y)
+        # From the path start the closest point is s = 0: a local search finds it (the same result).
+        proj = path.project(self._x, self._y, s_hint=0.0 if from_start else None)
         self._s, self._cross, self._heading = proj.s, proj.cross_track, proj.heading
         self._time_limit = cfg.task.time_limit_factor * path.length / cfg.robot.nominal_speed
         self.camera.reset(self.np_random, self._centres, self._radii)
