@@ -24,6 +24,7 @@ from baselines.learned.training import (  # noqa: E402
     checkpoint_files,
     latest_checkpoint,
     make_vec_env,
+    train_command,
     parse_literal,
     read_hyperparams,
     resolve_hyperparams,
@@ -270,6 +271,16 @@ def test_train_cli_runs_and_bad_input_is_one_line(tmp_path, capsys):
     assert "cannot read hyperparameter file" in err and err.count("\n") == 1
     assert main([*argv, "--env", "CartPole-v1", "--out", str(tmp_path / "y")]) == 2
     assert "no entry 'CartPole-v1'" in capsys.readouterr().err
+
+
+def test_train_command_reproduces_the_settings_and_leaves_file_values_out():
+    settings = TrainSettings("sac", seed=3, eval_freq=25000)
+    assert train_command(settings, "runs/x") == (
+        "vision-avoid train --algo sac --seed 3 --eval-freq 25000 --out runs/x"
+    )
+    settings = TrainSettings("ppo", timesteps=800000, n_envs=4)
+    command = train_command(settings, "runs/y")
+    assert "--timesteps 800000" in command and "--n-envs 4" in command and "None" not in command
 
 
 def test_parse_literal_reads_rl_zoo_strings_without_executing_them():

@@ -338,6 +338,8 @@ def train_command(settings: TrainSettings, out: str | Path) -> str:
     words = ["vision-avoid", "train", "--algo", settings.algo]
     for flag, name in flags.items():
         value = getattr(settings, name)
+        if value is None:  # the file's value (its n_timesteps, n_envs)
+            continue
         if value != getattr(default, name) or name in ("timesteps", "seed"):
             words += [flag, str(value)]
     words += ["--out", str(out)]

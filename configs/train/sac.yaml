@@ -3,14 +3,16 @@
 #   python -m rl_zoo3.train --algo sac --env VisionAvoid-v0 --gym-packages vision_avoid_env -conf configs/train/sac.yaml
 # Observations normalised, rewards not (off-policy: the buffer keeps raw rewards). One gradient
 # step every 2 env steps: at ~50 gradient steps/s on this 2-core machine, more data per update.
+# Budget: 300k steps took 81 min here (validation success 0.35 at 25k, 0.70 at 100k, 0.90 at
+# 150k, 1.00 at 300k on 20 episodes); the 80k-step run shipped before reached 0.48 on standard.
 VisionAvoid-v0: &sac
   n_envs: 1
-  n_timesteps: 80000
+  n_timesteps: !!float 3e5
   policy: MultiInputPolicy
   env_wrapper:
     - baselines.learned.wrappers.FrameStack: {n_frames: 4, stride: 5}
   normalize: "dict(norm_obs=True, norm_reward=False)"
-  buffer_size: 150000
+  buffer_size: 300000
   learning_starts: 5000
   batch_size: 256
   gamma: 0.99
