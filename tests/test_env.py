@@ -66,6 +66,19 @@ def test_privileged_truth_is_read_only_and_copies_for_free():
     assert later != priv and not np.shares_memory(later["range"], priv["range"])
 
 
+def test_reward_terms_are_a_read_only_dict_that_sums_to_the_reward():
+    import copy
+
+    env = gym.make("VisionAvoid-v0")
+    env.reset(seed=1)
+    _, reward, _, _, info = env.step(np.array([0.5, 0.1], dtype=np.float32))
+    terms = info["rewards"]
+    assert isinstance(terms, dict) and copy.deepcopy(terms) is terms
+    assert reward == sum(terms.values()) and json.loads(json.dumps(terms)) == terms
+    with pytest.raises(TypeError, match="read-only"):
+        terms["progress"] = 0.0
+
+
 def test_observations_are_fresh_arrays():
     env = gym.make("VisionAvoid-v0")
     obs0, _ = env.reset(seed=1)

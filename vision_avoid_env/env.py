@@ -222,7 +222,9 @@ class VisionAvoidEnv(gym.Env):
         self.camera.reset(self.np_random, self._centres, self._radii)
         self._frame = self.camera.frame(self._x, self._y, self._psi, self.np_random)
         self._trail = [(self._x, self._y)]
-        info = self._info(dict.fromkeys(_REWARD_TERMS, 0.0), self._clearance(), False, False)
+        info = self._info(
+            RewardTerms(dict.fromkeys(_REWARD_TERMS, 0.0)), self._clearance(), False, False
+        )
         info["path"] = path
         info["scenario"] = self.scenario.name
         info["oversize"] = self.scenario.oversize
@@ -252,13 +254,14 @@ class VisionAvoidEnv(gym.Env):
         gx, gy = self._goal[0] - x, self._goal[1] - y
         success = not collision and gx * gx + gy * gy <= self._goal_tol2
         w = self._weights
-        rewards = {
-            "progress": w.progress * (self._s - s_old),
-            "cross_track": -w.cross_track * abs(self._cross) * dt,
-            "danger": -w.danger * cost * dt,
-            "collision": -w.collision if collision else 0.0,
-            "success": w.success if success else 0.0,
-        }
+        progress = w.progress * (self._s - s_old)
+        cross_track = -w.cross_track * abs(self._cross) * dt
+        danger = -w.danger * cost * dt
+        hit = -w.collision if collision else 0.0
+        goal = w.success if success else 0.0
+        rewards = RewardTerms(
+            progress=progress, cross_track=cross_track, danger=danger, collision=hit, success=goal
+        )
         terminated = collision or success
         truncated = not terminated and (
             self._t >= self._time_limit - 1e-9 or abs(self._cross) > self._corridor
@@ -268,7 +271,8 @@ class VisionAvoidEnv(gym.Env):
         info = self._info(rewards, clearance, collision, success)
         if self.render_mode == "human":
             self.render()
-        return self._observe(), sum(rewards.values()), terminated, truncated, info
+        reward = progress + cross_track + danger + hit + goal  # sum(rewards.values()), same order
+        return self._observe(), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ observation and info
     def _clearance(self) -> float:
@@ -394,6 +398,28 @@ class VisionAvoidEnv(gym.Env):
 
 
 _REWARD_TERMS = ("progress", "cross_track", "danger", "collision", "success")
+
+
+class RewardTerms(dict):
+    """``info["rewards"]``: the step's reward term by term (floats), a dict that refuses changes.
+
+    Immutable, so copying returns it (SB3's vec envs deep-copy every step's ``info``).
+    """
+
+    def _read_only(self, *args, **kwargs):
+        raise TypeError("info['rewards'] is read-only")
+
+    __setitem__ = __delitem__ = __ior__ = _read_only
+    clear = pop = popitem = setdefault = update = _read_only
+
+    def __copy__(self) -> RewardTerms:
+        return self
+
+    def __deepcopy__(self, memo) -> RewardTerms:
+        return self
+
+    def __reduce__(self):
+        return (RewardTerms, (dict(self),))
 
 
 class PrivilegedInfo(Mapping):
