@@ -24,11 +24,11 @@ from baselines.learned.training import (  # noqa: E402
     checkpoint_files,
     latest_checkpoint,
     make_vec_env,
-    train_command,
     parse_literal,
     read_hyperparams,
     resolve_hyperparams,
     train,
+    train_command,
 )
 from baselines.learned.wrappers import make_transforms  # noqa: E402
 from vision_avoid_env import make_config  # noqa: E402
