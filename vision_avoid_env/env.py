@@ -431,7 +431,7 @@ class PrivilegedInfo(Mapping):
     Arrays are the env's own (the obstacles' fixed for the episode, the camera's fresh every frame;
     the env never writes to either afterwards), handed out as read-only views. Nothing in it can
     change, so copying returns the object itself: Stable-Baselines3's vec envs deep-copy every
-    step's ``info``, and copying this truth took about a third of a PPO update's time. Equality
+    step's ``info``, and copying this truth took about a quarter of PPO's ``learn`` time. Equality
     compares the values (arrays element-wise); pickling stores the values.
     """
 
