@@ -486,8 +486,9 @@ class Camera:
         u = self._block[self._row]
         self._row += 1
         lost = self.dropout.advance(u[2])
-        if min(z.tolist(), default=math.inf) > self.sensor_range:  # nothing in range: nothing
-            detected = self._none_detected  # seen, angles deferred
+        if min(z.tolist(), default=math.inf) > self.sensor_range:
+            # Nothing in range, so nothing seen: the angles are deferred (CameraFrame).
+            detected = self._none_detected
             slot_obstacle = self.slots.update(detected, self.dt, 0)
             return CameraFrame(
                 self._per_slot(detected, None, None, u),
