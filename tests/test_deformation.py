@@ -10,15 +10,17 @@ import pytest
 
 from baselines.reference import deformation as dm
 from baselines.reference.deformation import (
-    adjoint_gradient,
     choose_window,
     deform_path,
-    end_jacobian,
-    integrate_inputs,
-    linear_response,
     obstacle_potential,
     obstacle_potential_slope,
     potential_field,
+)
+from baselines.reference.input_model import (
+    adjoint_gradient,
+    end_jacobian,
+    integrate_inputs,
+    linear_response,
     sine_basis,
     step_jacobian,
 )
