@@ -6,7 +6,7 @@ Example::
 
 Episode ``i`` uses scenario seed ``seed_start + S + i`` of the suite's block (``--seed S``, default 0).
 ``--save-trajectories`` also writes ``trajectories/episode_<i>_seed_<seed>.npz`` per episode (fields
-in :func:`baselines.evaluation.run_episode`). Bad input (unknown policy or suite, bad numbers,
+in :func:`baselines.episode.run_episode`). Bad input (unknown policy or suite, bad numbers,
 unwritable output folder) ends with a one-line error and exit code 2 before any episode runs.
 """
 
@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 
 from .cli import UsageError
-from .evaluation import EpisodeCache, check_policy, evaluate, write_evaluation
+from .episode import check_policy
+from .evaluation import EpisodeCache, evaluate, write_evaluation
 from .io import prepare_out_dir
 from .suites import check_seed_range, get_suite
 

@@ -61,7 +61,7 @@ def reproduce(
     gains: str = "paper",
 ) -> dict:
     """Run the Sec. IV episode and write ``fig3.png``, ``trajectory.npz`` and ``summary.json``."""
-    from .evaluation import run_episode
+    from .episode import run_episode
 
     if not dt > 0:
         raise ValueError(f"--dt must be positive, got {dt}")

@@ -10,19 +10,16 @@ import pytest
 from baselines import io as results_io
 from baselines import metrics
 from baselines.agents import NaivePolicy
+from baselines.episode import EpisodeResult, check_policy, run_episode, slot_estimates
 from baselines.evaluation import (
     EPISODE_COLUMNS,
     SUMMARY_KEYS,
     TIMING_COLUMNS,
-    EpisodeResult,
     EpisodeTask,
     Evaluation,
-    check_policy,
     evaluate,
     evaluate_grid,
-    run_episode,
     run_task,
-    slot_estimates,
     summarize,
     write_evaluation,
 )
