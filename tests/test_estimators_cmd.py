@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from baselines import estimators_cmd as E
+from baselines import estimator_study as E
 from baselines.cli import main
 from vision_avoid_env.camera import true_angles
 
