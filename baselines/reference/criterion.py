@@ -91,20 +91,10 @@ def path_criterion(path: Path, s_from: float, s_to: float, centres, r_d) -> np.n
     n = len(range(k0, k1, stride))
     px, py = np.empty(n + 2), np.empty(n + 2)  # the table samples, then both end points
     px[:n], py[:n] = path.x[table], path.y[table]
-    px[n], py[n] = _point(path, lo)
-    px[n + 1], py[n + 1] = _point(path, hi)
+    px[n], py[n] = path.at(lo)[:2]
+    px[n + 1], py[n + 1] = path.at(hi)[:2]
     # Rows are obstacles: the reduction runs along contiguous memory (numpy's axis-0 any is slow);
     # np.logical_or.reduce is ndarray.any without its Python wrapper.
     dx = px - centres[:, :1]
     dy = py - centres[:, 1:]
     return np.logical_or.reduce(dx * dx + dy * dy < (r_d * r_d)[:, None], axis=1)
-
-
-def _point(path: Path, s: float) -> tuple[float, float]:
-    """``(x, y)`` of ``path.at(s)`` for ``0 <= s <= path.length``: the same interpolation on the
-    table, in Python floats (``Path.at`` spends half of its few microseconds on ``np.ndim``)."""
-    u = s / path.ds
-    k = min(int(u), path.x.size - 2)
-    w = u - k
-    x0, y0 = path.x.item(k), path.y.item(k)
-    return x0 + w * (path.x.item(k + 1) - x0), y0 + w * (path.y.item(k + 1) - y0)
