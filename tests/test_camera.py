@@ -346,14 +346,14 @@ def test_camera_frame_noise_free_matches_truth():
 
 
 def test_frame_with_nothing_in_range_defers_the_same_truth():
-    """Far from every obstacle the frame skips the angles; read later, they are Eq. (14)'s."""
+    """A frame builds its per-obstacle truth only when read; then it is Eq. (14)'s."""
     centres, radii = _obstacles()
     cam = Camera(dropout=PeriodicDropout(0.05), n_slots=4, fov=np.pi)
     rng = np.random.default_rng(0)
     cam.reset(rng, centres, radii)
     x, y, psi = -40.0, 3.0, 0.7
     f = cam.frame(x, y, psi, rng)
-    assert f._truth is None  # deferred
+    assert not f._cache  # nothing built yet
     alpha, beta, z = true_angles(x, y, psi, centres, radii)
     np.testing.assert_array_equal(f.alpha_true, alpha)
     np.testing.assert_array_equal(f.beta_true, beta)

@@ -91,7 +91,7 @@ def los_angles(zx, zy, psi, radii, geometry: str = "paper", z=None):
     (``z`` the given ranges ``|z|`` when passed, else computed).
     """
     if z is None:
-        z = np.hypot(zx, zy)
+        z = np.sqrt(zx * zx + zy * zy)  # not np.hypot: the scalar camera's operations
     beta = np.subtract(psi, np.arctan2(zy, zx))
     wrap_angle_in_place(beta)
     if geometry == "paper":
@@ -293,11 +293,13 @@ class CameraFrame:
         :data:`OCCLUDED` or :data:`DROPPED`.
     detected : bool per obstacle: naturally visible and not dropped.
     per_slot : (n_slots, 5) float64 whose columns are :data:`CAMERA_COLUMNS` (the per-slot
-        attributes above are views of its columns).
+        attributes above are views of its columns), built on first read from ``rows``, the same
+        table as a flat list of floats, slot after slot (what the env's observation copies).
 
-    In a frame with no obstacle in sensor range nothing is seen and the camera skips the angles:
-    ``alpha_true``, ``beta_true`` and ``reason`` are then computed when first read (Eq. 14 from the
-    stored relative vectors; every reason is :data:`OUT_OF_RANGE`), with the same values.
+    The camera computes a frame with Python floats (:meth:`Camera.frame`) and keeps per
+    obstacle only what the step needs; the per-obstacle arrays are built when first read, from
+    the frame's pose and obstacles with the same operations, so they hold the values the
+    measurements were made from.
     """
 
     #: The public attributes, in the order of the list above.
@@ -305,30 +307,64 @@ class CameraFrame:
         *("s", "alpha", "beta", "time_since_seen", "track_age", "slot_obstacle"),
         *("alpha_true", "beta_true", "z_true", "reason", "detected", "per_slot"),
     )
-    __slots__ = ("per_slot", "slot_obstacle", "z_true", "detected", "_truth", "_rel", "_psi")
+    __slots__ = ("rows", "slot_obstacle", "ranges", "seen", "_scene", "_reasons", "_cache")
 
-    def __init__(self, per_slot, slot_obstacle, z_true, detected, truth=None, rel=None, psi=0.0):
-        self.per_slot, self.slot_obstacle = per_slot, slot_obstacle
-        self.z_true, self.detected = z_true, detected
-        self._truth = truth  # (alpha, beta, reason), or None until read
-        self._rel, self._psi = rel, psi  # (zx, zy, radii, geometry) for the deferred angles
+    def __init__(self, rows, slot_obstacle, ranges, seen, scene, reasons):
+        self.rows, self.slot_obstacle = rows, slot_obstacle
+        self.ranges, self.seen = ranges, seen  # per obstacle: z (m) and detected, Python lists
+        self._scene = scene  # (x, y, psi, centres, radii, geometry) of the frame
+        self._reasons = reasons  # reason of each obstacle in range (the rest: OUT_OF_RANGE)
+        self._cache = {}
 
+    def _built(self, name: str, build):
+        value = self._cache.get(name)
+        if value is None:
+            value = self._cache[name] = build()
+        return value
+
+    per_slot = property(lambda self: self._built("per_slot", self._per_slot))
     s = property(lambda self: self.per_slot[:, 0])
     alpha = property(lambda self: self.per_slot[:, 1])
     beta = property(lambda self: self.per_slot[:, 2])
     time_since_seen = property(lambda self: self.per_slot[:, 3])
     track_age = property(lambda self: self.per_slot[:, 4])
+    alpha_true = property(lambda self: self._built("truth", self._truth)[0])
+    beta_true = property(lambda self: self._built("truth", self._truth)[1])
+    z_true = property(lambda self: self._built("z_true", lambda: np.array(self.ranges)))
+    detected = property(lambda self: self._built("detected", lambda: np.array(self.seen, bool)))
+    reason = property(lambda self: self._built("reason", self._reason))
 
-    def _true(self) -> tuple:
-        if self._truth is None:  # nothing in range: every obstacle is OUT_OF_RANGE
-            zx, zy, radii, geometry = self._rel
-            alpha, beta, _ = los_angles(zx, zy, self._psi, radii, geometry)
-            self._truth = (alpha, beta, np.full(radii.shape, OUT_OF_RANGE, dtype=np.int8))
-        return self._truth
+    def _per_slot(self) -> np.ndarray:
+        return np.array(self.rows).reshape(-1, 5)
 
-    alpha_true = property(lambda self: self._true()[0])
-    beta_true = property(lambda self: self._true()[1])
-    reason = property(lambda self: self._true()[2])
+    def _truth(self) -> tuple[np.ndarray, np.ndarray]:
+        x, y, psi, centres, radii, geometry = self._scene
+        pairs = [
+            scalar_angles(cx - x, cy - y, psi, radius, z, geometry)
+            for (cx, cy), radius, z in zip(centres, radii, self.ranges, strict=True)
+        ]
+        return np.array(pairs, dtype=float).reshape(-1, 2).T.copy()
+
+    def _reason(self) -> np.ndarray:
+        reason = np.full(len(self.ranges), OUT_OF_RANGE, dtype=np.int8)
+        for obstacle, code in self._reasons.items():
+            reason[obstacle] = code
+        return reason
+
+
+def scalar_angles(zx: float, zy: float, psi: float, radius: float, z: float, geometry: str):
+    """Eq. (14) for one obstacle in Python floats: ``(alpha, beta)`` as :func:`los_angles` gives.
+
+    The same IEEE operations, with :mod:`math`'s ``atan2`` and ``asin`` (which may differ from
+    numpy's in the last bit).
+    """
+    beta = psi - math.atan2(zy, zx)
+    beta = math.pi - (math.pi - beta) % _TWO_PI
+    if geometry == "paper":
+        alpha = math.atan2(radius, z)
+    else:
+        alpha = math.asin(radius / max(z, radius))
+    return alpha + alpha, beta
 
 
 def frame_to_array(frame: CameraFrame) -> np.ndarray:
@@ -342,12 +378,12 @@ def frame_to_array(frame: CameraFrame) -> np.ndarray:
 class Camera:
     """Monocular camera sensor: Eq. (14) angles, visibility, noise, drop-outs (Eq. 33), track slots.
 
-    Each :meth:`frame` computes the true angles of every obstacle (deferred to first use when
-    none is in range, where nothing can be seen), decides natural visibility (range, field of
-    view, occlusion), takes the frame's ``3 n`` random numbers (noise for every obstacle, visible
-    or not, and the drop-out model's; drawn in blocks, see the module docstring) and steps the
-    drop-out model (always), so a seed gives the same frames whatever the robot sees. The frame
-    period is the drop-out model's ``dt``.
+    Each :meth:`frame` computes the range of every obstacle and, for those in range, the true
+    angles and natural visibility (field of view, occlusion); it takes the frame's ``3 n`` random
+    numbers (noise for every obstacle, visible or not, and the drop-out model's; drawn in blocks,
+    see the module docstring) and steps the drop-out model (always), so a seed gives the same
+    frames whatever the robot sees. Scalar math: a frame touches a handful of obstacles, and the
+    batched env runs the same rule on arrays. The frame period is the drop-out model's ``dt``.
 
     Parameters
     ----------
@@ -407,9 +443,9 @@ class Camera:
         self.noise_level = float(noise_level)
         self.slots = TrackSlots(n_slots, track_timeout, max_time_since_seen)
         self.n_slots = self.slots.n_slots
-        # Per-slot table of a frame with no slot bound: s = alpha = beta = 0, capped times, age 0.
-        self._idle = np.zeros((self.n_slots, 5))
-        self._idle[:, 3] = self.slots.max_time_since_seen
+        #: ``rows`` of every frame with no slot bound (this very tuple): ``s = alpha = beta = 0``,
+        #: capped times, age 0.
+        self.idle_rows = (0.0, 0.0, 0.0, self.slots.max_time_since_seen, 0.0) * self.n_slots
         self.reset(np.random.default_rng(0), np.zeros((0, 2)), np.zeros(0))
 
     def reset(self, rng: np.random.Generator, centres, radii) -> None:
@@ -425,27 +461,99 @@ class Camera:
         if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii)) and np.all(radii > 0)):
             raise ValueError("obstacle centres must be finite and radii positive and finite")
         n = radii.shape[0]
-        self._cx, self._cy = centres[:, 0].copy(), centres[:, 1].copy()
-        self._radii = radii
-        self._none_detected = np.zeros(n, dtype=bool)  # read-only: frames with nothing in range
-        self._none_detected.setflags(write=False)
+        # Python floats: a frame touches a handful of obstacles, where numpy calls cost more.
+        self._centres = [tuple(c) for c in centres.tolist()]
+        self._radii = radii.tolist()
+        self._n = n
         self._block = np.zeros((0, 3, n))  # empty: the first frame draws a block
         self._row = 0
         self.dropout.reset(rng, n)
         self.slots.reset(n)
 
-    def _slot_rows(self, detected, alpha, beta, u) -> list[float]:
+    def frame(self, x: float, y: float, psi: float, rng: np.random.Generator) -> CameraFrame:
+        """Take one frame from robot pose ``(x, y, psi)``; advances drop-outs and track slots.
+
+        Python floats throughout (the same IEEE operations as the array functions above, which
+        the batched env uses; ``z = sqrt(zx^2 + zy^2)`` as :func:`los_angles` computes it): only
+        obstacles in range get angles, a visibility decision and their drop-out number read.
+        """
+        if self._row == self._block.shape[0]:  # this frame's (3, n) numbers: next block?
+            self._block = draw_frame_uniforms(rng, self._n, self.noise_model, self.noise_level)
+            self._row = 0
+        u = self._block[self._row]
+        self._row += 1
+        lost = self.dropout.advance(u[2])
+        reach = self.sensor_range
+        ranges, near = [], []
+        for obstacle, (cx, cy) in enumerate(self._centres):
+            zx, zy = cx - x, cy - y
+            z = math.sqrt(zx * zx + zy * zy)
+            ranges.append(z)
+            if z <= reach:
+                near.append((obstacle, zx, zy, z))
+        seen = [False] * self._n
+        angles, reasons = {}, {}
+        if near:
+            self._detect(near, psi, lost, seen, angles, reasons)
+        n_detected = len(angles)
+        slot_obstacle = self.slots.update(seen, self.dt, n_detected)
+        rows = self._slot_rows(seen, angles, u) if self.slots._n_bound else self.idle_rows
+        scene = (x, y, psi, self._centres, self._radii, self.geometry)
+        return CameraFrame(rows, slot_obstacle, ranges, seen, scene, reasons)
+
+    def _detect(self, near, psi, lost, seen, angles, reasons) -> None:
+        """Visibility (field of view, occlusion) and drop-outs of the obstacles in range.
+
+        Fills ``seen`` (bool per obstacle), ``angles`` (obstacle -> true ``(alpha, beta)``, for
+        the detected ones) and ``reasons`` (obstacle -> reason code, for every one in range);
+        the rule of :func:`visibility` and :func:`occluded_by_nearer`.
+        """
+        half_fov = 0.5 * self.fov if self.fov < _TWO_PI else math.inf
+        radii, geometry = self._radii, self.geometry
+        candidates = []
+        for obstacle, zx, zy, z in near:
+            alpha, beta = scalar_angles(zx, zy, psi, radii[obstacle], z, geometry)
+            if abs(beta) <= half_fov:
+                candidates.append((obstacle, zx, zy, z, alpha, beta))
+            else:
+                reasons[obstacle] = OUT_OF_FOV
+        if self.occlusion and len(candidates) > 1:
+            candidates = self._unoccluded(candidates, reasons)
+        for obstacle, _, _, _, alpha, beta in candidates:
+            if lost[obstacle]:
+                reasons[obstacle] = DROPPED
+            else:
+                reasons[obstacle] = VISIBLE
+                seen[obstacle] = True
+                angles[obstacle] = (alpha, beta)
+
+    def _unoccluded(self, candidates, reasons) -> list:
+        """The candidates no nearer candidate hides (:func:`occluded_by_nearer`, scalar)."""
+        radii = self._radii
+        reaches = []
+        for obstacle, _, _, z, _, _ in candidates:
+            ratio = radii[obstacle] / max(z, radii[obstacle])
+            reaches.append(math.sqrt(1.0 - ratio * ratio) * z)
+        kept = []
+        for j in candidates:
+            _, zx, zy, z = j[:4]
+            for k, reach_k in zip(candidates, reaches, strict=True):
+                if k[3] < z and zx * k[1] + zy * k[2] > z * reach_k:
+                    reasons[j[0]] = OCCLUDED
+                    break
+            else:
+                kept.append(j)
+        return kept
+
+    def _slot_rows(self, seen, angles, u) -> list[float]:
         """Per-slot table, flattened: ``[s, alpha_m, beta_m, time_since_seen, track_age]`` each.
 
         Plain floats for the few slots (the same IEEE operations as :func:`measure`: Python's ``%``
         on floats is ``numpy.mod``); ``s = alpha_m = beta_m = 0`` unless the slot's obstacle is
-        detected.
+        detected (``angles`` holds the true angles of those).
         """
         slots = self.slots
-        seen = detected.tolist()
-        noisy = alpha is not None and self.noise_model != "none"
-        if alpha is not None:  # None when nothing is detected: no angle is read
-            a, b = alpha.tolist(), beta.tolist()
+        noisy = angles and self.noise_model != "none"
         if noisy:
             fa, fb = u[0].tolist(), u[1].tolist()
         now, cap, last_seen, bound_at = (
@@ -466,55 +574,9 @@ class Camera:
             if not seen[obstacle]:
                 rows += (0.0, 0.0, 0.0, since, age)
                 continue
-            alpha_m, beta_m = a[obstacle], b[obstacle]
+            alpha_m, beta_m = angles[obstacle]
             if noisy:
                 alpha_m = max(min(alpha_m * fa[obstacle], math.pi), 0.0)
                 beta_m = math.pi - (math.pi - beta_m * fb[obstacle]) % _TWO_PI
             rows += (1.0, alpha_m, beta_m, since, age)
         return rows
-
-    def frame(self, x: float, y: float, psi: float, rng: np.random.Generator) -> CameraFrame:
-        """Take one frame from robot pose ``(x, y, psi)``; advances drop-outs and track slots."""
-        zx, zy = self._cx - x, self._cy - y
-        radii = self._radii
-        z = np.hypot(zx, zy)
-        if self._row == self._block.shape[0]:  # this frame's (3, n) numbers: next block?
-            self._block = draw_frame_uniforms(
-                rng, radii.shape[0], self.noise_model, self.noise_level
-            )
-            self._row = 0
-        u = self._block[self._row]
-        self._row += 1
-        lost = self.dropout.advance(u[2])
-        if min(z.tolist(), default=math.inf) > self.sensor_range:
-            # Nothing in range, so nothing seen: the angles are deferred (CameraFrame).
-            detected = self._none_detected
-            slot_obstacle = self.slots.update(detected, self.dt, 0)
-            return CameraFrame(
-                self._per_slot(detected, None, None, u),
-                slot_obstacle,
-                z,
-                detected,
-                rel=(zx, zy, radii, self.geometry),
-                psi=psi,
-            )
-        alpha, beta, _ = los_angles(zx, zy, psi, radii, self.geometry, z)
-        detected, reason, n_detected = visibility(
-            zx, zy, z, beta, radii, self.sensor_range, self.fov, self.occlusion
-        )
-        if n_detected:
-            dropped = detected & lost
-            n_dropped = np.count_nonzero(dropped)
-            if n_dropped:
-                detected ^= dropped
-                reason[dropped] = DROPPED
-                n_detected -= n_dropped
-        slot_obstacle = self.slots.update(detected, self.dt, n_detected)
-        per_slot = self._per_slot(detected, alpha, beta, u)
-        return CameraFrame(per_slot, slot_obstacle, z, detected, truth=(alpha, beta, reason))
-
-    def _per_slot(self, detected, alpha, beta, u) -> np.ndarray:
-        """The frame's per-slot table, (n_slots, 5) (``alpha``, ``beta`` unused when ``None``)."""
-        if not self.slots.n_bound:
-            return self._idle.copy()
-        return np.array(self._slot_rows(detected, alpha, beta, u)).reshape(-1, 5)

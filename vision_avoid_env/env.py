@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import math
+import operator
 import pickle
 from collections.abc import Mapping
 
@@ -183,6 +185,7 @@ class VisionAvoidEnv(gym.Env):
         self._obs_high = np.concatenate([box.high for box in boxes])
         self._obs_size = self._obs_low.size
         self._obs_split = np.cumsum([box.shape[0] for box in boxes])[:-1].tolist()
+        self._idle_camera = np.array(self.camera.idle_rows, dtype=np.float32)
         self.scenario: Scenario | None = None
         self._paper: Scenario | None = None
         self._renderer = None
@@ -206,6 +209,7 @@ class VisionAvoidEnv(gym.Env):
         self._centres = _read_only(self.scenario.centres)
         self._radii = _read_only(self.scenario.radii)
         self._danger = _read_only(self._radii + cfg.task.safety_distance)
+        self._radius_list = self._radii.tolist()
         self._goal = (path.x.item(-1), path.y.item(-1))
         start = options.get("start_pose")
         from_start = start is None
@@ -281,17 +285,20 @@ class VisionAvoidEnv(gym.Env):
         Collision (``< robot.radius``) and cost (``< safety_distance``) follow from it: both
         thresholds are the same for every obstacle.
         """
-        gaps = (self._frame.z_true - self._radii).tolist()
-        return min(gaps) if gaps else math.inf
+        return min(map(operator.sub, self._frame.ranges, self._radius_list), default=math.inf)
 
     def _observe(self) -> dict[str, np.ndarray]:
         # One fresh float32 buffer per step, clipped to the space's bounds at once; the three
         # observation arrays are disjoint views of it (fresh every step, as the API promises).
         buf = np.empty(self._obs_size, dtype=np.float32)
-        n_cam = self._obs_split[0]
-        buf[:n_cam] = self._frame.per_slot.reshape(-1)
+        a, b = self._obs_split
+        rows = self._frame.rows
+        if rows is self.camera.idle_rows:  # no slot bound (most frames): a constant table
+            buf[:a] = self._idle_camera
+        else:
+            buf[:a] = rows
         psi = self._psi
-        buf[n_cam:] = [
+        buf[a:] = [
             self._x,
             self._y,
             psi,
@@ -306,30 +313,31 @@ class VisionAvoidEnv(gym.Env):
         ]
         np.minimum(buf, self._obs_high, out=buf)
         np.maximum(buf, self._obs_low, out=buf)
-        a, b = self._obs_split
         return {"camera": buf[:a], "ego": buf[a:b], "path": buf[b:]}
 
-    def _info(self, rewards: dict, clearance: float, collision: bool, success: bool) -> dict:
+    def _info(self, rewards: dict, clearance: float, collision: bool, success: bool) -> StepInfo:
         f = self._frame
-        return {
-            "is_success": success,
-            "collision": collision,
-            "cost": 1.0 if clearance < self._safety else 0.0,
-            "clearance": clearance,
-            "cross_track_error": self._cross,
-            "progress": self._s / self._path.length,
-            "time": self._t,
-            "rewards": rewards,
-            "privileged": PrivilegedInfo(
-                {
-                    "centres": self._centres,
-                    "radii": self._radii,
-                    "danger_radii": self._danger,
-                    "pose": (self._x, self._y, self._psi),
-                },
-                f,
-            ),
-        }
+        return StepInfo(
+            {
+                "is_success": success,
+                "collision": collision,
+                "cost": 1.0 if clearance < self._safety else 0.0,
+                "clearance": clearance,
+                "cross_track_error": self._cross,
+                "progress": self._s / self._path.length,
+                "time": self._t,
+                "rewards": rewards,
+                "privileged": PrivilegedInfo(
+                    {
+                        "centres": self._centres,
+                        "radii": self._radii,
+                        "danger_radii": self._danger,
+                        "pose": (self._x, self._y, self._psi),
+                    },
+                    f,
+                ),
+            }
+        )
 
     def _scenario_from(self, spec) -> Scenario:
         cfg = self.config
@@ -398,6 +406,27 @@ class VisionAvoidEnv(gym.Env):
 
 
 _REWARD_TERMS = ("progress", "cross_track", "danger", "collision", "success")
+
+
+class StepInfo(dict):
+    """The ``info`` of a step or reset: a plain, mutable dict (wrappers add keys to it) whose deep
+    copy shares the values that cannot change.
+
+    Stable-Baselines3's vec envs deep-copy every step's ``info``; a generic deep copy of this one
+    makes about twenty calls per step (each key and each float). Here a copy is a new
+    ``StepInfo`` holding the same immutable values (numbers, strings, :class:`RewardTerms`,
+    :class:`PrivilegedInfo`) and deep copies of anything else (the reset's path, what a wrapper
+    put in): what ``copy.deepcopy`` of a dict gives, in one call.
+    """
+
+    def __deepcopy__(self, memo) -> StepInfo:
+        shared = _SHARED_IN_COPIES
+        return StepInfo(
+            {
+                key: value if type(value) in shared else copy.deepcopy(value, memo)
+                for key, value in self.items()
+            }
+        )
 
 
 class RewardTerms(dict):
@@ -486,6 +515,10 @@ class PrivilegedInfo(Mapping):
         return f"PrivilegedInfo({ {key: self[key] for key in self}!r})"
 
 
+#: Types of the immutable values a :class:`StepInfo` copy shares with the original.
+_SHARED_IN_COPIES = frozenset({bool, int, float, str, type(None), RewardTerms, PrivilegedInfo})
+
+
 def _read_only(values) -> np.ndarray:
     """A read-only float copy of ``values`` (the episode's obstacle arrays)."""
     out = np.array(values, dtype=float)
@@ -502,6 +535,8 @@ def _action_values(action) -> tuple[float, float]:
         if a.size != 2:
             raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
         a0, a1 = a.reshape(2).tolist()
+    if -1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0:  # the common case (False for NaN)
+        return a0, a1
     if not (math.isfinite(a0) and math.isfinite(a1)):
         raise ValueError(f"action must be finite, got {[a0, a1]}")
     return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)

@@ -85,8 +85,9 @@ class TrackSlots:
         """``time_since_seen`` and ``track_age`` as the rows of a fresh (2, n_slots) array."""
         return np.array([self.slot_times(j) for j in range(self.n_slots)]).T.copy()
 
-    def update(self, detected: np.ndarray, dt: float, n_detected: int | None = None) -> np.ndarray:
-        """Advance one frame of ``dt`` seconds given ``detected`` (bool per obstacle).
+    def update(self, detected, dt: float, n_detected: int | None = None) -> np.ndarray:
+        """Advance one frame of ``dt`` seconds given ``detected`` (bool per obstacle, an array or
+        a list).
 
         ``n_detected`` (the number of True entries, when the caller knows it) saves a count.
 
@@ -95,17 +96,18 @@ class TrackSlots:
         slot_obstacle : ndarray of int, shape (n_slots,)
             Obstacle index bound to each slot, -1 for a free slot.
         """
-        if detected.shape != (self._n_obstacles,):
+        is_array = isinstance(detected, np.ndarray)
+        if (detected.shape if is_array else (len(detected),)) != (self._n_obstacles,):
             raise ValueError(
-                f"detected must have shape ({self._n_obstacles},), got {detected.shape}"
+                f"detected must have shape ({self._n_obstacles},), got {np.shape(detected)}"
             )
+        seen = detected.tolist() if is_array else detected
         self._now += dt
         if n_detected is None:
-            n_detected = np.count_nonzero(detected)
+            n_detected = sum(map(bool, seen))
         if not (n_detected or self._n_bound):
             return self._all_free.copy()
         now, obs = self._now, self._slot_obstacle
-        seen = detected.tolist()
         for slot, obstacle in enumerate(obs):
             if obstacle < 0:
                 continue

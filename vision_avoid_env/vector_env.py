@@ -11,7 +11,9 @@ its own ``numpy.random.Generator`` seeded as the single env would be, resets thr
 env's own code (a template env does the reset and hands its state over), and each step repeats the
 single env's floating-point operations element by element. With the same seeds and actions the
 vector env therefore reproduces ``num_envs`` single envs step for step, autoreset included
-(``tests/test_vector_env.py`` checks it).
+(``tests/test_vector_env.py`` checks it). The one difference: the single camera takes ``atan2``
+and ``asin`` from :mod:`math`, these arrays from numpy, which can differ in the last bit of an
+angle; the float32 observations built from them come out the same.
 
 Layout: per-obstacle arrays are ``(n_max, num_envs)`` and per-slot arrays ``(n_slots, num_envs)``,
 so that reductions over obstacles or slots run along the long axis; obstacle counts differ between
@@ -394,7 +396,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         """
         cam = self._camera
         zx, zy = self._cx - self._x, self._cy - self._y
-        self._z = z = np.hypot(zx, zy)
+        self._z = z = np.sqrt(zx * zx + zy * zy)  # the single env's operations (not np.hypot)
         near = np.flatnonzero(z <= cam.sensor_range)  # flat (obstacle, env) indices
         env = near % self.num_envs
         alpha, beta = np.zeros(z.shape), np.zeros(z.shape)  # 0 out of range (never detected)
