@@ -62,93 +62,93 @@ def quintic_segment(start: Waypoint, end: Waypoint) -> np.ndarray:
     ``sigma`` = chord length), so consecutive segments join with continuous position, tangent and
     curvature. Rows are x and y, columns the powers 0..5.
     """
+    return np.array(_quintic_coefficients(start, end))
+
+
+def _quintic_coefficients(start: Waypoint, end: Waypoint) -> list:
+    """:func:`quintic_segment`'s coefficients as nested lists of floats (rows x, y; powers 0..5):
+    :meth:`Path.from_waypoints` makes one array of all its segments' lists."""
     chord = math.hypot(end.x - start.x, end.y - start.y)
     if chord <= 0.0:
         raise ValueError("consecutive waypoints coincide: a path segment needs a positive length")
+    cos0, sin0 = math.cos(start.psi), math.sin(start.psi)
+    cos1, sin1 = math.cos(end.psi), math.sin(end.psi)
+    chord2 = chord**2
     rows = []
     for p0, p1, t0, t1, n0, n1 in (
-        (
-            start.x,
-            end.x,
-            math.cos(start.psi),
-            math.cos(end.psi),
-            -math.sin(start.psi),
-            -math.sin(end.psi),
-        ),
-        (
-            start.y,
-            end.y,
-            math.sin(start.psi),
-            math.sin(end.psi),
-            math.cos(start.psi),
-            math.cos(end.psi),
-        ),
+        (start.x, end.x, cos0, cos1, -sin0, -sin1),
+        (start.y, end.y, sin0, sin1, cos0, cos1),
     ):
         d0, d1 = chord * t0, chord * t1
-        a0, a1 = chord**2 * start.kappa * n0, chord**2 * end.kappa * n1
+        a0, a1 = chord2 * start.kappa * n0, chord2 * end.kappa * n1
         dp = p1 - p0
         rows.append(
-            (
+            [
                 p0,
                 d0,
                 a0 / 2.0,
                 10 * dp - 6 * d0 - 4 * d1 - 1.5 * a0 + 0.5 * a1,
                 -15 * dp + 8 * d0 + 7 * d1 + 1.5 * a0 - a1,
                 6 * dp - 3 * d0 - 3 * d1 - 0.5 * a0 + 0.5 * a1,
-            )
+            ]
         )
-    return np.array(rows)
+    return rows
 
 
 def _horner(coeffs: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Polynomials with coefficients ``coeffs[..., row, power]`` at ``u``: shape (..., rows, len(u))."""
-    out = np.multiply.outer(coeffs[..., -1], u)
-    for k in range(coeffs.shape[-1] - 2, -1, -1):
-        out += coeffs[..., k : k + 1]
+    """Polynomials ``sum_k coeffs[k] u^k`` by Horner's scheme, ``coeffs[k]`` broadcasting against
+    ``u`` (e.g. coefficients (powers, rows, 1) and ``u`` (samples,) give (rows, samples))."""
+    out = coeffs[-1] * u
+    for k in range(len(coeffs) - 2, -1, -1):
+        out += coeffs[k]
         if k:
             out *= u
     return out
 
 
 def _derivative_rows(coeffs: np.ndarray) -> np.ndarray:
-    """Rows x, y, x', y', x'', y'' (powers 0..5) of a quintic segment's coefficients (2, 6)."""
-    rows = np.zeros((6, 6))
-    rows[:2] = coeffs
-    rows[2:4, :5] = coeffs[:, 1:] * _D1
-    rows[4:, :4] = coeffs[:, 2:] * _D2
+    """Coefficients of rows x, y, x', y', x'', y'' of quintic segments with coefficients ``coeffs``
+    (..., 2, 6) (rows x and y, powers 0..5), power first as :func:`_horner` reads them: shape
+    (6 powers, 6 rows, ...), the leading axes of ``coeffs`` following in reverse order."""
+    rows = np.zeros((6, 6) + coeffs.shape[-3::-1])
+    rows[:, :2] = coeffs.T
+    rows[:5, 2:4] = (coeffs[..., 1:] * _D1).T
+    rows[:4, 4:] = (coeffs[..., 2:] * _D2).T
     return rows
 
 
 def _eval_quintic(coeffs: np.ndarray, u: np.ndarray):
     """Position, first and second derivatives (each (len(u), 2)) of a quintic segment at ``u``."""
-    values = _horner(_derivative_rows(coeffs), u)
+    values = _horner(_derivative_rows(coeffs)[..., None], u)
     return values[:2].T, values[2:4].T, values[4:].T
 
 
-def _arclength_nodes(coeffs: np.ndarray, intervals: int):
-    """Cumulative arclength ``S_i(u_j)`` of segments ``coeffs`` (m, 2, 6) at ``u_j = j / intervals``.
+def _arclength_nodes(velocity: np.ndarray, intervals: int):
+    """Cumulative arclength ``S_i(u_j)`` of m segments at ``u_j = j / intervals``, from the
+    coefficients of their rows ``x'`` and ``y'``: ``velocity`` (5 powers, 2 rows, m, 1).
 
     Simpson's rule on each interval, with the speed ``|c'(u)|`` at its ends and midpoint: the
     error is ``O(h^5)`` per interval, far below a micrometre here. Returns ``u`` (intervals + 1,)
     and ``S`` (m, intervals + 1). Raises ValueError when the speed vanishes at a sample (a cusp).
     """
-    u = np.arange(2 * intervals + 1) / (2 * intervals)
-    dx, dy = np.moveaxis(_horner(coeffs[:, :, 1:] * _D1, u), 1, 0)
-    speed = np.sqrt(dx * dx + dy * dy)
+    u = np.arange(2 * intervals + 1, dtype=float) / (2 * intervals)
+    d = _horner(velocity, u)  # x', y': (2, m, 2 intervals + 1)
+    d *= d  # squared in place
+    speed = np.sqrt(d[0] + d[1])
     if speed.min() < 1e-9:
         raise ValueError(
             "the waypoints give a path with a cusp (zero tangent): move or reorient them"
         )
     pieces = (speed[:, :-2:2] + 4.0 * speed[:, 1::2] + speed[:, 2::2]) / (6.0 * intervals)
-    s = np.zeros((coeffs.shape[0], intervals + 1))
+    s = np.zeros((velocity.shape[2], intervals + 1))
     np.cumsum(pieces, axis=1, out=s[:, 1:])
     return u[::2], s
 
 
 def _unwrap(angles: np.ndarray) -> np.ndarray:
     """Continuous angles: each step between neighbours wrapped to (-pi, pi] (``numpy.unwrap``)."""
-    steps = np.diff(angles)
-    if np.abs(steps).max() < np.pi:  # already continuous (the common case): nothing to add
+    steps = angles[1:] - angles[:-1]
+    if -np.pi < steps.min() and steps.max() < np.pi:  # continuous already (the common case)
         return angles
     steps -= 2.0 * np.pi * np.round(steps / (2.0 * np.pi))
     return np.concatenate((angles[:1], angles[0] + np.cumsum(steps)))
@@ -163,20 +163,20 @@ class Path:
     """
 
     def __init__(self, x, y, psi, kappa, ds: float):
-        arrays = [np.array(a, dtype=float) for a in (x, y, psi, kappa)]
+        arrays = [np.asarray(a, dtype=float) for a in (x, y, psi, kappa)]
         n = arrays[0].size
         if n < 2 or any(a.shape != (n,) for a in arrays):
             raise ValueError("a path table needs at least two samples of x, y, psi, kappa")
-        if not all(np.all(np.isfinite(a)) for a in arrays):
+        table = np.array(arrays)  # a copy: the caller's arrays stay writeable
+        if not np.isfinite(table).all():
             raise ValueError("a path table must be finite")
         if not ds > 0.0:
             raise ValueError(f"path spacing ds must be positive, got {ds}")
-        for a in arrays:
-            a.setflags(write=False)
-        self.x, self.y, self.psi, self.kappa = arrays
+        table.setflags(write=False)
+        self.x, self.y, self.psi, self.kappa = table
         self.ds = float(ds)
         self.length = (n - 1) * self.ds
-        self.s = np.arange(n) * self.ds
+        self.s = np.arange(n, dtype=float) * self.ds
         self.s.setflags(write=False)
 
     # ------------------------------------------------------------------ construction
@@ -194,17 +194,22 @@ class Path:
         if len(wps) < 2:
             raise ValueError("a path needs at least two waypoints")
         pairs = list(zip(wps[:-1], wps[1:], strict=True))
-        coeffs = np.stack([quintic_segment(a, b) for a, b in pairs])  # (m, 2, 6)
-        m = coeffs.shape[0]
+        # (powers, rows x, y, x', y', x'', y'', segments)
+        coeffs = _derivative_rows(np.array([_quintic_coefficients(a, b) for a, b in pairs]))
+        m = len(pairs)
         longest = max(math.hypot(b.x - a.x, b.y - a.y) for a, b in pairs)
         intervals = max(16, math.ceil(_NODES_PER_DS * longest / ds))
-        u_nodes, s_nodes = _arclength_nodes(coeffs, intervals)
-        starts = np.concatenate(([0.0], np.cumsum(s_nodes[:, -1])))
-        n = max(2, int(round(starts[-1] / ds)) + 1)
-        grid = np.linspace(0.0, starts[-1], n)
-        step = grid[1] - grid[0]
-        if length is not None:
-            grid = grid[: max(2, int(round(length / step)) + 1)]
+        u_nodes, s_nodes = _arclength_nodes(coeffs[:5, 2:4, :, None], intervals)
+        starts = np.zeros(m + 1)
+        np.cumsum(s_nodes[:, -1], out=starts[1:])
+        total = starts[-1]
+        n = max(2, int(round(total / ds)) + 1)
+        step = total / (n - 1)
+        kept = n if length is None else min(n, max(2, int(round(length / step)) + 1))
+        # The first `kept` points of np.linspace(0, total, n), as it computes them.
+        grid = np.arange(kept, dtype=float) * step
+        if kept == n:
+            grid[-1] = total
         # Invert the arclength of every segment at once: along the chain, the parameter i + u of
         # segment i grows with the arclength starts[i] + S_i(u).
         chain = np.interp(
@@ -212,12 +217,9 @@ class Path:
         )
         owner = np.minimum(chain.astype(np.intp), m - 1)
         u = chain - owner
-        bounds = np.searchsorted(owner, np.arange(m + 1))
-        values = np.concatenate(
-            [_horner(_derivative_rows(coeffs[i]), u[bounds[i] : bounds[i + 1]]) for i in range(m)],
-            axis=1,
-        )
-        x, y, dx, dy, ddx, ddy = values
+        # Each sample's coefficients (powers, rows, samples): one Horner pass over all segments.
+        per_sample = np.repeat(coeffs, np.bincount(owner, minlength=m), axis=2)
+        x, y, dx, dy, ddx, ddy = _horner(per_sample, u)
         speed2 = dx * dx + dy * dy
         psi = _unwrap(np.arctan2(dy, dx))
         kappa = (dx * ddy - dy * ddx) / (speed2 * np.sqrt(speed2))

@@ -98,7 +98,7 @@ def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -
     tabulated over their first ``length`` metres."""
     max_turn = math.radians(cfg.max_turn_deg)
     heading = rng.uniform(-math.pi, math.pi)
-    points = [np.zeros(2)]
+    xs, ys = [0.0], [0.0]
     directions = []
     travelled = 0.0
     while travelled < length:
@@ -106,13 +106,14 @@ def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -
         if directions:
             heading += rng.uniform(-max_turn, max_turn)
         directions.append(heading)
-        points.append(points[-1] + chord * np.array([math.cos(heading), math.sin(heading)]))
+        xs.append(xs[-1] + chord * math.cos(heading))
+        ys.append(ys[-1] + chord * math.sin(heading))
         travelled += chord
     headings = [directions[0]]
     headings += [0.5 * (a + b) for a, b in zip(directions[:-1], directions[1:], strict=True)]
     headings.append(directions[-1])
     return Path.from_waypoints(
-        [Waypoint(p[0], p[1], h) for p, h in zip(points, headings, strict=True)], length=length
+        [Waypoint(*pose) for pose in zip(xs, ys, headings, strict=True)], length=length
     )
 
 
@@ -125,23 +126,25 @@ def procedural_scenario(
         n = int(rng.integers(cfg.n_obstacles_min, cfg.n_obstacles_max + 1))
         radii = rng.uniform(cfg.radius_min, cfg.radius_max, size=n)
         oversize = rng.random(n) < cfg.oversize_probability
-        radii[oversize] = rng.uniform(
-            task.l_max, cfg.oversize_factor * task.l_max, size=int(oversize.sum())
-        )
+        if oversize.any():  # (an empty draw takes nothing from the generator either)
+            radii[oversize] = rng.uniform(
+                task.l_max, cfg.oversize_factor * task.l_max, size=int(oversize.sum())
+            )
         r_d = radii + d
         slack = rng.uniform(0.0, 2.0, size=n)
         spacing = np.concatenate(
             ([cfg.lead_in + r_d[0]] if n else [], r_d[:-1] + cfg.gap + r_d[1:])
         )
-        s_obs = np.cumsum(spacing + slack) if n else np.zeros(0)
+        s_obs = (spacing + slack).cumsum() if n else np.zeros(0)
         length = (s_obs[-1] + r_d[-1] if n else cfg.lead_in) + cfg.lead_out
         path = _random_path(rng, cfg, length)
-        if np.max(np.abs(path.kappa)) > _MAX_CURVATURE:
+        if path.kappa.max() > _MAX_CURVATURE or path.kappa.min() < -_MAX_CURVATURE:
             continue
         px, py, psi, _ = path.at(s_obs)
         offset = rng.uniform(-0.8, 0.8, size=n) * r_d
-        centres = np.stack((px - offset * np.sin(psi), py + offset * np.cos(psi)), axis=1)
-        if _layout_ok(path, centres, radii, d, cfg.gap, robot_radius, task.goal_tolerance):
+        cx, cy = px - offset * np.sin(psi), py + offset * np.cos(psi)
+        if _layout_ok(path, cx, cy, r_d, s_obs, cfg.gap, robot_radius, task.goal_tolerance):
+            centres = np.stack((cx, cy), axis=1)
             return Scenario(
                 path, centres, radii, name="procedural", oversize=tuple(np.flatnonzero(oversize))
             )
@@ -150,20 +153,31 @@ def procedural_scenario(
     )
 
 
-def _layout_ok(path, centres, radii, d, gap, robot_radius, goal_tolerance) -> bool:
-    """Danger zones apart by ``gap``, start and goal outside every danger zone, path crosses each."""
-    r_d = radii + d
-    diff = centres[:, None, :] - centres[None, :, :]
-    dist = np.hypot(diff[..., 0], diff[..., 1])
-    np.fill_diagonal(dist, np.inf)
-    if np.any(dist < r_d[:, None] + r_d[None, :] + gap):
-        return False
-    for end in (path.start, path.end):
-        if np.any(
-            np.hypot(centres[:, 0] - end.x, centres[:, 1] - end.y)
-            <= r_d + robot_radius + goal_tolerance
-        ):
+def _layout_ok(path, cx, cy, r_d, s_obs, gap, robot_radius, goal_tolerance) -> bool:
+    """Danger zones (centres ``(cx, cy)``, radii ``r_d``) apart by ``gap``, start and goal outside
+    every danger zone, path crosses each (zone ``i`` was placed beside abscissa ``s_obs[i]``)."""
+    if r_d.size > 1:  # (a single zone has no neighbour)
+        dist = np.hypot(cx[:, None] - cx, cy[:, None] - cy)
+        np.fill_diagonal(dist, np.inf)
+        if (dist < r_d[:, None] + r_d + gap).any():
             return False
-    gx = path.x[None, :] - centres[:, :1]
-    gy = path.y[None, :] - centres[:, 1:]
-    return bool(np.all(np.min(np.hypot(gx, gy), axis=1) < r_d))
+    ends = slice(None, None, path.x.size - 1)  # the start and the goal
+    to_ends = np.hypot(cx - path.x[ends, None], cy - path.y[ends, None])
+    if (to_ends <= r_d + robot_radius + goal_tolerance).any():
+        return False
+    return _crosses_zones(path, cx, cy, r_d, s_obs)
+
+
+def _crosses_zones(path, cx, cy, r_d, s_obs) -> bool:
+    """Whether some table point of ``path`` lies within ``r_d[i]`` of every centre ``(cx, cy)[i]``.
+
+    The table point at ``s_obs[i]`` is tried first; only the zones it misses (rare) are searched
+    over the whole table.
+    """
+    k = np.minimum((s_obs / path.ds).astype(np.intp), path.x.size - 1)
+    hit = np.hypot(path.x[k] - cx, path.y[k] - cy) < r_d
+    if hit.all():
+        return True
+    missed = ~hit
+    cx, cy = cx[missed, None], cy[missed, None]
+    return bool((np.hypot(path.x - cx, path.y - cy).min(axis=1) < r_d[missed]).all())
