@@ -519,8 +519,23 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             obs[key][i] = value
 
     def _overwrite_info(self, infos: dict, info: dict, i: int) -> dict:
-        """Replace sub-env ``i``'s entries of ``infos`` with a single env's ``info``."""
-        return self._add_info(infos, info, i)
+        """Replace sub-env ``i``'s entries of a step's ``infos`` with its reset ``info``.
+
+        What ``_add_info`` would do, for the keys known here: every step key (and its mask)
+        is there already; the reset keys get object arrays (``_add_info``'s type for them).
+        """
+        for key in (*STEP_INFO_KEYS, "time"):
+            infos[key][i] = info[key]
+        rewards = infos["rewards"]
+        for key, value in info["rewards"].items():
+            rewards[key][i] = value
+        for key in RESET_INFO_KEYS:
+            if key not in infos:
+                infos[key] = np.full(self.num_envs, None, dtype=object)
+                infos[f"_{key}"] = np.zeros(self.num_envs, dtype=bool)
+            infos[key][i] = info[key]
+            infos[f"_{key}"][i] = True
+        return infos
 
 
 def _lean_info(info: dict) -> dict:
