@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from baselines.reference.criterion import literal_criterion, path_criterion
+from baselines.reference.criterion import PathCriterion, literal_criterion, path_criterion
 from vision_avoid_env.paths import Path
 
 # ---------------------------------------------------------------------------------------------
@@ -122,6 +122,26 @@ def test_path_criterion_matches_brute_force_sampling():
     got = path_criterion(path, s_from, s_to, centres, r_d)
     np.testing.assert_array_equal(got[clear_cut], (d_min < r_d)[clear_cut])
     assert clear_cut.sum() > 250
+
+
+def test_path_criterion_over_frames_answers_as_path_criterion():
+    """The certificates skip discs but never change an answer: a robot's window slides along a
+    winding path while estimated discs drift, grow and shrink (many near their edge)."""
+    rng = np.random.default_rng(11)
+    path = Path.from_waypoints([(0, 0, 0), (12, 4, 0.8), (20, 12, 1.4), (22, 25, 1.6)])
+    criterion = PathCriterion()
+    base = rng.uniform(5.0, path.length - 5.0, 6)
+    centres = np.column_stack(path.at(base)[:2]) + rng.normal(0.0, 1.5, (6, 2))
+    skipped = 0
+    for frame in range(1500):
+        s = (path.length - 5.0) * frame / 1500
+        drift = centres + rng.normal(0.0, 0.05, centres.shape)
+        r_d = rng.uniform(0.3, 2.5, 6)
+        discs = [(cx, cy, r) for (cx, cy), r in zip(drift.tolist(), r_d.tolist(), strict=True)]
+        got = criterion(path, s, s + 5.0, discs)
+        assert got == path_criterion(path, s, s + 5.0, drift, r_d).tolist(), frame
+        skipped += len(criterion._certificates)
+    assert skipped > 1500  # the certificates do serve most discs
 
 
 def test_path_criterion_rejects_reversed_range(straight):

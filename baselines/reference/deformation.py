@@ -93,17 +93,31 @@ def obstacle_potential(z_bar, r_d_hat, d0: float = D0):
     ``1/(R + d0) + R/(d0 + R)^2``, outside (``R = R_d_hat``).
     """
     z = np.minimum(np.asarray(z_bar, dtype=float), r_d_hat)
-    return 1.0 / (z + d0) + z / (d0 + r_d_hat) ** 2
+    return _mu(z, z + d0, (d0 + r_d_hat) ** 2)
 
 
 def obstacle_potential_slope(z_bar, r_d_hat, d0: float = D0):
     """Derivative ``d mu / d z_bar`` of Eq. (11): ``-1/(z_bar + d0)^2 + 1/(d0 + R)^2`` inside, 0 outside.
 
-    It vanishes at ``z_bar = R`` from both sides, so ``mu`` is C1 (Remark 1).
+    It vanishes at ``z_bar = R`` from both sides, so ``mu`` is C1 (Remark 1); outside, ``z_bar`` is
+    clipped to ``R`` as in :func:`obstacle_potential`, which gives exactly 0.
     """
-    z = np.asarray(z_bar, dtype=float)
-    slope = -1.0 / (z + d0) ** 2 + 1.0 / (d0 + r_d_hat) ** 2
-    return np.where(z <= r_d_hat, slope, 0.0)
+    z = np.minimum(np.asarray(z_bar, dtype=float), r_d_hat)
+    return _mu_slope(z + d0, 1.0 / (d0 + r_d_hat) ** 2)
+
+
+def _mu(z, z_d0, scale):
+    """Eq. (11) from the distance clipped to ``R``, ``z``, with ``z + d0`` and ``(d0 + R)^2``."""
+    mu = 1.0 / z_d0
+    mu += z / scale
+    return mu
+
+
+def _mu_slope(z_d0, floor):
+    """``d mu / d z_bar`` of Eq. (11) from ``z + d0`` (``z`` clipped to ``R``), ``1/(d0 + R)^2``."""
+    slope = -1.0 / z_d0**2
+    slope += floor
+    return slope
 
 
 def potential_field(px, py, centres, r_d_hat, d0: float = D0):
@@ -122,14 +136,22 @@ def potential_field(px, py, centres, r_d_hat, d0: float = D0):
     """
     centres = np.asarray(centres, dtype=float)
     offsets = np.stack((px, py), axis=-1).astype(float)[:, None, :] - centres
-    return _field(offsets, np.hypot(offsets[..., 0], offsets[..., 1]), r_d_hat, d0)
+    scale = (d0 + r_d_hat) ** 2
+    z = np.hypot(offsets[..., 0], offsets[..., 1])
+    return _field(offsets, z, r_d_hat, d0, scale, 1.0 / scale)
 
 
-def _field(offsets, z, r_d_hat, d0: float):
-    """:func:`potential_field` from point-minus-centre ``offsets`` (N, m, 2) and distances ``z`` (N, m)."""
-    slope = obstacle_potential_slope(z, r_d_hat, d0) / np.where(z > 0.0, z, np.inf)
+def _field(offsets, z, r_d_hat, d0: float, scale, floor):
+    """:func:`potential_field` from point-minus-centre ``offsets`` (N, m, 2), their lengths ``z``
+    (N, m), ``scale = (d0 + R)^2`` and ``floor = 1/scale`` (constants of a deformation)."""
+    z_clipped = np.minimum(z, r_d_hat)
+    z_d0 = z_clipped + d0
+    slope = _mu_slope(z_d0, floor)
+    # A point at a centre has no direction: it gets no gradient from that obstacle (1/inf).
+    positive = np.minimum.reduce(z, axis=None, initial=np.inf) > 0.0
+    slope /= z if positive else np.where(z > 0.0, z, np.inf)
     grad = np.add.reduce(slope[..., None] * offsets, axis=1)
-    return np.add.reduce(obstacle_potential(z, r_d_hat, d0), axis=1), grad
+    return np.add.reduce(_mu(z_clipped, z_d0, scale), axis=1), grad
 
 
 # ---------------------------------------------------------------------------------- deformation
@@ -190,6 +212,8 @@ class _Window:
         self.q = basis.shape[1]
         self.centres, self.radius, self.d0 = centres, radius, d0
         self.u_out = float(obstacle_potential(radius, radius, d0).sum())
+        self.scale = (d0 + radius) ** 2  # of Eq. (11), and its inverse (_field)
+        self.floor = 1.0 / self.scale
         self.u1_min = u1_min
         self.end_tol = tuple(float(t) for t in end_tol)
         # Weight on the heading row of the end constraint: a length, so the rows compare in metres.
@@ -200,20 +224,19 @@ class _Window:
 
     def end_error(self, nodes) -> tuple[float, float]:
         """``(position, heading)`` distance of the window's end to the original pose at ``s_b``."""
-        ex, ey, epsi = (nodes[:, -1] - self.target).tolist()
-        return math.hypot(ex, ey), abs(epsi)
+        return _distances(self.target - nodes[:, -1])
 
-    def _joined(self, nodes, fraction: float) -> bool:
-        """Whether the window's end is within ``fraction`` of ``end_tol`` of the original pose."""
-        position, heading = self.end_error(nodes)
+    def _joined(self, error, fraction: float) -> bool:
+        """Whether the end pose error ``target - end`` is within ``fraction`` of ``end_tol``."""
+        position, heading = _distances(error)
         return position <= fraction * self.end_tol[0] and heading <= fraction * self.end_tol[1]
 
     def evaluate(self, nodes):
         """``Y`` (Eq. 10 less its floor), excess potential and its gradient per node, min margin."""
         offsets = nodes[:2].T[:, None, :] - self.centres
         z = np.hypot(offsets[..., 0], offsets[..., 1])
-        u, grad = _field(offsets, z, self.radius, self.d0)
-        excess = u - self.u_out
+        excess, grad = _field(offsets, z, self.radius, self.d0, self.scale, self.floor)
+        excess -= self.u_out
         # Trapezoid rule; np.add.reduce is np.sum without its Python wrapper (see the module doc).
         y_total = float(self.h * (np.add.reduce(excess) - 0.5 * (excess[0] + excess[-1])))
         margin = np.minimum.reduce(z - self.radius, axis=None, initial=np.inf)
@@ -242,12 +265,13 @@ class _Window:
         """
         for k in range(max_steps + 1):
             nodes, arcs = integrate_arcs(*self.start, u1, u2, self.h)
-            if k == max_steps or self._joined(nodes, 0.01):
+            error = self.target - nodes[:, -1]
+            if k == max_steps or self._joined(error, 0.01):
                 break
             if pinv is None or k >= 2:
                 pinv, _ = self.constraint(nodes, jacobian_from_arcs(u1, self.h, arcs))
-            u1, u2 = self.apply(u1, u2, pinv @ (self.target - nodes[:, -1]))
-        return u1, u2, nodes, jacobian_from_arcs(u1, self.h, arcs), self._joined(nodes, 1.0)
+            u1, u2 = self.apply(u1, u2, pinv @ error)
+        return u1, u2, nodes, jacobian_from_arcs(u1, self.h, arcs), self._joined(error, 1.0)
 
     def gradient(self, nodes, jac, grad):
         """Gradient of ``Y`` in the 2q coefficients (step 3), via the costate (:func:`adjoint_gradient`)."""
@@ -260,6 +284,12 @@ class _Window:
         return math.sqrt(np.maximum.reduce(eta[:, 0] ** 2 + eta[:, 1] ** 2))
 
 
+def _distances(error) -> tuple[float, float]:
+    """``(position, heading)`` size of a pose error ``(ex, ey, epsi)``."""
+    ex, ey, epsi = error.tolist()
+    return math.hypot(ex, ey), abs(epsi)
+
+
 def _pinv_wide(m, rcond: float = 1e-7) -> np.ndarray:
     """Pseudo-inverse of a wide matrix (3, n) through its 3 x 3 Gram matrix.
 
@@ -268,9 +298,10 @@ def _pinv_wide(m, rcond: float = 1e-7) -> np.ndarray:
     eigendecomposition is LAPACK's ``dsyevd`` called directly: ``numpy.linalg.eigh`` spends most
     of its time on argument checks for a 3 x 3 matrix.
     """
-    w, v, _ = dsyevd(m @ m.T)  # eigenvalues ascending
-    keep = w > rcond**2 * w[-1]
-    if np.count_nonzero(keep) < w.size:
+    w, v, _ = dsyevd(m @ m.T)  # eigenvalues ascending: the smallest tells whether to drop any
+    threshold = rcond**2 * w[-1]
+    if not w[0] > threshold:
+        keep = w > threshold
         w, v = w[keep], v[:, keep]
     return m.T @ ((v / w) @ v.T)
 
@@ -282,17 +313,17 @@ def _tie_broken_centres(nodes, centres, tolerance: float):
     descent has a lateral component and the path goes around on the far side from the centre. Returns
     ``centres`` itself when no centre is that close.
     """
-    x, y, psi = nodes
-    nearest = np.argmin(
-        (x[:, None] - centres[:, 0]) ** 2 + (y[:, None] - centres[:, 1]) ** 2, axis=0
-    )
+    squares = nodes[:2].T[:, None, :] - centres  # node minus centre, squared: (N + 1, m, 2)
+    squares *= squares
+    nearest = (squares[..., 0] + squares[..., 1]).argmin(axis=0)
     out = centres
     for i, k in enumerate(nearest.tolist()):
-        if k == 0 or k == x.size - 1:
+        if k == 0 or k == nodes.shape[1] - 1:
             continue
         px, py = centres[i].tolist()
-        c, s = math.cos(psi[k]), math.sin(psi[k])
-        lateral = -(px - x[k]) * s + (py - y[k]) * c
+        xk, yk, psik = nodes[:, k].tolist()
+        c, s = math.cos(psik), math.sin(psik)
+        lateral = -(px - xk) * s + (py - yk) * c
         if abs(lateral) < tolerance:
             side = 1.0 if lateral > _ON_PATH else -1.0
             out = out.copy() if out is centres else out
@@ -474,15 +505,15 @@ def _assemble(path: Path, s_a: float, s_b: float, win: _Window, u1, u2, r_d_hat)
     """The full new path (original, window tabulated by exact sub-arcs, original) and its metrics."""
     sub = max(1, math.ceil(win.h * float(np.max(u1)) / path.ds))
     wx, wy, wpsi = integrate_inputs(*win.start, np.repeat(u1, sub), np.repeat(u2, sub), win.h / sub)
-    before = path.s < s_a - 0.5 * path.ds
-    after = path.s > s_b + 0.5 * path.ds
-    x = np.concatenate((path.x[before], wx, path.x[after]))
-    y = np.concatenate((path.y[before], wy, path.y[after]))
-    psi = np.concatenate((path.psi[before], wpsi, path.psi[after]))
-    seg = np.hypot(np.diff(x), np.diff(y))
-    s_dense = np.concatenate(([0.0], np.cumsum(seg)))
-    k = int(np.count_nonzero(before))
-    window_new = (float(s_dense[k]), float(s_dense[k + wx.size - 1]))
+    k = int(np.searchsorted(path.s, s_a - 0.5 * path.ds))  # table points before the window
+    rest = int(np.searchsorted(path.s, s_b + 0.5 * path.ds, side="right"))  # the first after it
+    x = np.concatenate((path.x[:k], wx, path.x[rest:]))
+    y = np.concatenate((path.y[:k], wy, path.y[rest:]))
+    psi = np.concatenate((path.psi[:k], wpsi, path.psi[rest:]))
+    # Abscissae of the window's ends on the new path: chord lengths summed, as from_poses does.
+    end = k + wx.size
+    s_dense = np.cumsum(np.hypot(np.diff(x[:end]), np.diff(y[:end])))
+    window_new = (float(s_dense[k - 1]) if k else 0.0, float(s_dense[end - 2]))
     if win.centres.shape[0]:
         z = np.hypot(wx[:, None] - win.centres[:, 0], wy[:, None] - win.centres[:, 1])
         min_margin = float(np.min(z - r_d_hat))

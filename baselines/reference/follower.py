@@ -296,12 +296,12 @@ class PathFollower:
             raise ValueError(f"dt must be positive and finite, got {dt}")
         if self._needs_reset():
             raise RuntimeError("call reset(...) before command(...)")
-        g = self.gains
-        self._update_errors(x, y, psi)
-        self.v_e = v_meas - self.v_d
-        kappa = self._kappa  # at the target, from _update_errors
-        if self.s >= self.path.length - _END_TOL:  # the target is at the end: is the robot?
-            end_x, end_y = x - self.path.x.item(-1), y - self.path.y.item(-1)
+        g, path = self.gains, self.path
+        kappa = self._update_errors(x, y, psi)  # at the target
+        s, s1, psi_e, v_d = self.s, self.s1, self.psi_e, self.v_d
+        self.v_e = v_meas - v_d
+        if s >= path.length - _END_TOL:  # the target is at the end: is the robot?
+            end_x, end_y = x - path.x.item(-1), y - path.y.item(-1)
             if math.hypot(end_x, end_y) <= g.goal_tolerance:
                 self.done = True
         if self.done:
@@ -309,19 +309,19 @@ class PathFollower:
             return self.v_min, 0.0
 
         slow = 1.0 - g.turn_slowdown * math.sin(0.5 * self.psi_t) ** 2
-        to_go = max(self.path.length - self.s - self.s1, 0.0)
-        v_ref = self.v_d * slow
+        to_go = max(path.length - s - s1, 0.0)
+        v_ref = v_d * slow
         v_raw = min(
             v_ref + (v_meas - v_ref) * math.exp(-g.k_v * dt),
             math.sqrt(2.0 * g.brake_decel * to_go),
         )
         v = min(max(v_raw, self.v_min), self.v_max)
-        _, r_raw, _ = following_law(self.s1, self.y1, self.psi_e, kappa, v, g)
+        _, r_raw, _ = following_law(s1, self.y1, psi_e, kappa, v, g)
         r = min(max(r_raw, -self.r_max), self.r_max)
         self.saturated = v != v_raw or r != r_raw
 
-        step = v * math.cos(self.psi_e) * dt + self.s1 * -math.expm1(-g.k3 * dt)
-        self.s = min(max(self.s + step, 0.0), self.path.length)
+        step = v * math.cos(psi_e) * dt + s1 * -math.expm1(-g.k3 * dt)
+        self.s = min(max(s + step, 0.0), path.length)
         return v, r
 
     # ------------------------------------------------------------------ helpers
@@ -336,12 +336,15 @@ class PathFollower:
             raise ValueError(f"speed profile returned a non-finite value {value} at s = {s}")
         return min(max(value, self.v_min), self.v_max)
 
-    def _update_errors(self, x: float, y: float, psi: float) -> None:
-        px, py, psi_p, self._kappa = self.path.at(self.s)
-        self.x_e, self.y_e = x - px, y - py
+    def _update_errors(self, x: float, y: float, psi: float) -> float:
+        """Errors of the pose to the target (attributes); returns the path's curvature there."""
+        px, py, psi_p, kappa = self.path.at(self.s)
+        self.x_e, self.y_e = x_e, y_e = x - px, y - py
         c, sn = math.cos(psi_p), math.sin(psi_p)
-        self.s1, self.y1 = c * self.x_e + sn * self.y_e, -sn * self.x_e + c * self.y_e
-        self.psi_e = wrap_angle(psi - psi_p)
-        delta, _ = approach_angle(self.y1, self.gains.theta_a, self.gains.k_delta)
-        self.psi_t = self.psi_e - delta
+        y1 = -sn * x_e + c * y_e
+        self.s1, self.y1 = c * x_e + sn * y_e, y1
+        self.psi_e = psi_e = wrap_angle(psi - psi_p)
+        delta, _ = approach_angle(y1, self.gains.theta_a, self.gains.k_delta)
+        self.psi_t = psi_e - delta
         self.v_d = self._desired_speed(self.s)
+        return kappa

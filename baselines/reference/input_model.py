@@ -113,10 +113,9 @@ def jacobian_from_arcs(u1, step: float, arcs) -> np.ndarray:
     along = step * scale
     np.multiply(along, c, out=jac[:, 0, 0])
     np.multiply(along, s, out=jac[:, 1, 0])
-    jac[:, 2, 0] = 0.0
     np.subtract(dchord * c, turn * s, out=jac[:, 0, 1])
     np.add(dchord * s, turn * c, out=jac[:, 1, 1])
-    jac[:, 2, 1] = step
+    jac[:, 2] = 0.0, step
     return jac
 
 
@@ -159,11 +158,15 @@ def linear_response(nodes, jac, nu) -> np.ndarray:
 
 
 def end_jacobian(nodes, jac) -> np.ndarray:
-    """Derivative of the window's end pose in the inputs of every step, (3, N, 2) (for ``M``, step 4)."""
-    x, y = nodes[0], nodes[1]
-    out = np.transpose(jac, (1, 0, 2)).copy()
-    out[0] -= (y[-1] - y[1:])[:, None] * jac[:, 2]
-    out[1] += (x[-1] - x[1:])[:, None] * jac[:, 2]
+    """Derivative of the window's end pose in the inputs of every step, (3, N, 2) (``M``, step 4).
+
+    The heading of node ``k + 1`` depends on ``u2_k`` only (``B``'s heading row is ``(0, h)``), so
+    only the ``u2`` column is carried by the lever arms ``p_N - p_{k+1}``.
+    """
+    out = jac.transpose(1, 0, 2).copy()
+    moments = (nodes[:2, -1:] - nodes[:2, 1:]) * jac[:, 2, 1]  # heading change times lever arms
+    out[0, :, 1] -= moments[1]
+    out[1, :, 1] += moments[0]
     return out
 
 

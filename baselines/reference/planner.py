@@ -5,9 +5,10 @@ from any estimator: the fast estimator, an EKF, or privileged truth for the orac
 odometry pose, and returns the speed and yaw rate to command. Per frame:
 
 1. Criterion. The planned path ahead (``lookahead`` metres from the follower's virtual target) is
-   checked against every believed danger disc (:func:`~baselines.reference.criterion.path_criterion`);
-   with ``criterion="literal"`` the trigger is Eqs. (4)-(5) on the heading ray instead (the literal
-   reading, obstacles ahead only).
+   checked against every believed danger disc (:func:`~baselines.reference.criterion.path_criterion`
+   through a :class:`~baselines.reference.criterion.PathCriterion`, which skips the discs the path
+   provably clears); with ``criterion="literal"`` the trigger is Eqs. (4)-(5) on the heading ray
+   instead (the literal reading, obstacles ahead only).
 2. Deformation. On a violation the window of the current path covering the entered discs is deformed
    (Eqs. 6-12) against all believed obstacles near the robot; the new path rejoins the current one at
    the window's end, so the path stays continuous (Remark 2). A failed deformation is logged and its
@@ -34,7 +35,7 @@ import numpy as np
 
 from vision_avoid_env.paths import Path
 
-from .criterion import literal_criterion, path_criterion
+from .criterion import PathCriterion, literal_criterion, path_criterion
 from .deformation import choose_window, deform_path
 from .follower import FollowerGains, PathFollower
 
@@ -94,28 +95,36 @@ class PlannerSettings:
 
 def forget_passed(released: dict, x: float, y: float, psi: float, sensor_range: float) -> None:
     """Drop remembered beliefs (in place) whose disc is out of sensor range and not ahead of the robot."""
+    if not released:
+        return
     c, s = math.cos(psi), math.sin(psi)
     for key in list(released):
         belief = released[key]
-        dx, dy = belief.centre[0] - x, belief.centre[1] - y
+        cx, cy = belief.centre.tolist()
+        dx, dy = cx - x, cy - y
         if math.hypot(dx, dy) > sensor_range + belief.r_d and dx * c + dy * s < 0:
             del released[key]
 
 
-def planning_discs(beliefs: dict, x: float, y: float) -> tuple[np.ndarray, np.ndarray]:
-    """Centres (m, 2) and radii (m,) of the believed discs as planned on, in the order of ``beliefs``.
+def planning_discs(beliefs: dict, x: float, y: float) -> list[tuple[float, float, float]]:
+    """``(x, y, radius)`` of the believed discs as planned on, in the order of ``beliefs``.
 
     ``R_d_hat`` is capped at :data:`PLANNING_RADIUS_CAP`. When the robot at ``(x, y)`` is already
     inside a believed disc (it grew, or moved with a new estimate), the disc is shrunk to end
     :data:`INSIDE_MARGIN` from the robot: plan to leave it rather than demand the impossible. In
     Python floats: there are one or two beliefs at a time.
     """
-    radii = []
+    discs = []
     for belief in beliefs.values():
-        cx, cy = belief.centre
+        cx, cy = belief.centre.tolist()
         reach = max(math.hypot(cx - x, cy - y) - INSIDE_MARGIN, 1e-3)
-        radii.append(min(belief.r_d, PLANNING_RADIUS_CAP, reach))
-    return np.array([belief.centre for belief in beliefs.values()], dtype=float), np.array(radii)
+        discs.append((cx, cy, min(belief.r_d, PLANNING_RADIUS_CAP, reach)))
+    return discs
+
+
+def _disc_arrays(discs: list) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (m, 2) and radii (m,) of ``discs`` (:func:`planning_discs`)."""
+    return np.array([(cx, cy) for cx, cy, _ in discs]), np.array([r for _, _, r in discs])
 
 
 class Planner:
@@ -139,6 +148,7 @@ class Planner:
         )
         self.follower.reset(x, y, psi)
         self.deformed_for: set = set()
+        self._criterion = PathCriterion()
         self.events = []
         self.replan_time = 0.0
         self._retry_at = -math.inf
@@ -148,7 +158,7 @@ class Planner:
     def command(self, t: float, x: float, y: float, psi: float, v: float, dt: float, beliefs: dict):
         """Speed and yaw rate for this frame given ``beliefs`` (key -> :class:`Belief`)."""
         if beliefs:
-            self._plan(t, x, y, psi, list(beliefs), *planning_discs(beliefs, x, y))
+            self._plan(t, x, y, psi, list(beliefs), planning_discs(beliefs, x, y))
         if self.deformed_for and self._may_revert(x, y, beliefs):
             self._switch(self.original, x, y, psi)
             self.events.append(
@@ -157,18 +167,24 @@ class Planner:
             self.deformed_for = set()
         return self.follower.command(x, y, psi, v, dt)
 
-    def _violations(self, x, y, psi, centres, r_d) -> np.ndarray:
+    def _violations(self, x, y, psi, discs) -> list:
+        """Whether the planned path ahead enters each disc (and, ``literal``, Eq. 5 fires)."""
         s = self.follower.s
-        ahead = path_criterion(self.path, s, s + self.settings.lookahead, centres, r_d)
+        ahead = self._criterion(self.path, s, s + self.settings.lookahead, discs)
         if self.settings.criterion == "path":
             return ahead
+        centres, r_d = _disc_arrays(discs)
         z = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
-        return literal_criterion(x, y, psi, centres, r_d, z, self.settings.sensor_range) & ahead
+        literal = literal_criterion(x, y, psi, centres, r_d, z, self.settings.sensor_range)
+        return (literal & np.array(ahead)).tolist()
 
-    def _plan(self, t, x, y, psi, keys, centres, r_d) -> None:
-        violated = self._violations(x, y, psi, centres, r_d)
-        if not violated.any() or t < self._retry_at:
+    def _plan(self, t, x, y, psi, keys, discs) -> None:
+        """Deform the path when it enters a disc (module docstring, step 2); arrays from here on."""
+        entered = self._violations(x, y, psi, discs)
+        if not any(entered) or t < self._retry_at:
             return
+        centres, r_d = _disc_arrays(discs)
+        violated = np.array(entered)
         dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
         known = {keys[i] for i in np.flatnonzero(violated)} <= self.deformed_for
         urgent = np.any(dist[violated] - r_d[violated] < self.settings.urgent_distance)
@@ -210,11 +226,13 @@ class Planner:
         rs = self.settings.sensor_range
         for key in self.deformed_for:
             b = beliefs.get(key)
-            if b is not None and math.hypot(b.centre[0] - x, b.centre[1] - y) <= rs:
-                return False
+            if b is not None:
+                cx, cy = b.centre.tolist()
+                if math.hypot(cx - x, cy - y) <= rs:
+                    return False
         if not beliefs:
             return True
-        centres, r_d = planning_discs(beliefs, x, y)
+        centres, r_d = _disc_arrays(planning_discs(beliefs, x, y))
         s0 = self.original.project(x, y).s
         return not path_criterion(
             self.original, s0, s0 + self.settings.lookahead, centres, r_d

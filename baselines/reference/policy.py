@@ -141,7 +141,7 @@ class FastEstimatorBeliefs:
         # Fused size: sums of |f|^2 and |f|^2 theta_hat over the track (_size).
         self._weight = [0.0] * n
         self._weighted_theta = [0.0] * n
-        self._bound: list = []  # (slot, |f| or None where not measured) of this frame
+        self._bound: list = []  # (slot, measured, alpha, beta, |f| or None) of this frame
 
     def observe(
         self, camera: np.ndarray, x: float, y: float, psi: float, v: float, t: float
@@ -157,7 +157,7 @@ class FastEstimatorBeliefs:
             if measured or age > 0.0:
                 f_norm = regressor_norm(alpha, beta, v) if measured else None
                 self._update_slot(i, measured, alpha, beta, age, f_norm, x, y, psi, t)
-                bound.append((i, f_norm))
+                bound.append((i, measured, alpha, beta, f_norm))
             elif self._was_bound[i]:
                 self._release(i, t)
         self._bound = bound
@@ -227,10 +227,10 @@ class FastEstimatorBeliefs:
 
     def step(self, camera: np.ndarray, v: float, r_cmd: float) -> None:
         """Advance the bound slots' estimators over the coming frame with the commanded yaw rate
-        held (``|f|`` is this frame's, from :meth:`observe`)."""
-        for i, f_norm in self._bound:
-            s, alpha, beta = camera[i, :3].tolist()
-            self.tracks[i].step(s > 0.5, alpha, beta, v, r_cmd, f_norm)
+        held (the measurements and ``|f|`` are this frame's, read by :meth:`observe`; ``camera``
+        is unused here, the signature is the one every belief layer shares)."""
+        for i, measured, alpha, beta, f_norm in self._bound:
+            self.tracks[i].step(measured, alpha, beta, v, r_cmd, f_norm)
 
     def beliefs(self, ready: np.ndarray) -> dict:
         """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""
