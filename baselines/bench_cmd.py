@@ -23,7 +23,9 @@ Sections (each a function below; the JSON has one entry per section):
 Random actions are drawn before every timed loop (``Box.sample()`` alone costs about 17 us, more
 than half of Pendulum's step); episodes end and reset inside the loop as in training. Every figure
 is the median of ``--repeats`` timed runs after a warm-up run. Absolute numbers drift on shared
-machines; the ratios measured in the same run are the figures to quote.
+machines (by up to 1.6x within a minute); the ratios measured in the same run are the figures to
+quote. In sections 1 and 4 the runs take turns, round by round, and each ratio is the median of
+the ratios of the same round.
 
     vision-avoid bench [--quick] [--repeats 3] [--sections 1 2 3 4 5] [--out bench.json]
     python scripts/benchmark_speed.py ...        # the same
@@ -57,9 +59,28 @@ def _median_rate(run, repeats: int) -> float:
     return statistics.median(run() for _ in range(repeats))
 
 
+def _interleaved_rates(runs: dict, repeats: int) -> dict:
+    """``runs`` (key -> callable returning a rate) called in turn, one warm-up round and then
+    ``repeats`` rounds: key -> the list of its timed rates. Rates compared round by round share
+    the machine's state (these shared machines change speed by up to 1.6x within a minute)."""
+    for run in runs.values():
+        run()
+    rates = {key: [] for key in runs}
+    for _ in range(repeats):
+        for key, run in runs.items():
+            rates[key].append(run())
+    return rates
+
+
+def _paired_ratio(ours: list, peer: list) -> float:
+    """Median over rounds of ``ours / peer`` measured in the same round."""
+    return statistics.median(a / b for a, b in zip(ours, peer, strict=True))
+
+
 # ---------------------------------------------------------------------------------- 1. single env
-def single_env_rate(env_id: str, steps: int, repeats: int, unwrapped: bool = False) -> float:
-    """Median steps/s of ``gym.make(env_id)`` (or its unwrapped env) under pre-drawn actions."""
+def single_env_run(env_id: str, steps: int, unwrapped: bool = False):
+    """A callable timing ``steps`` steps/s of ``gym.make(env_id)`` (or its unwrapped env) under
+    pre-drawn actions, resetting where episodes end."""
     made = gym.make(env_id)
     env = made.unwrapped if unwrapped else made
     made.action_space.seed(0)
@@ -74,24 +95,24 @@ def single_env_rate(env_id: str, steps: int, repeats: int, unwrapped: bool = Fal
                 env.reset()
         return steps / (time.perf_counter() - t0)
 
-    rate = _median_rate(run, repeats)
-    made.close()
-    return rate
+    return run
 
 
 def single_env(quick: bool, repeats: int) -> dict:
+    """Section 1, the four runs interleaved round by round; ratios are paired by round."""
     steps = 3_000 if quick else 20_000
-    out = {}
-    for env_id in ("VisionAvoid-v0", "Pendulum-v1"):
-        out[env_id] = {
-            "steps_per_s": single_env_rate(env_id, steps, repeats),
-            "unwrapped_steps_per_s": single_env_rate(env_id, steps, repeats, unwrapped=True),
-        }
-        for key in ("steps_per_s", "unwrapped_steps_per_s"):
-            out[env_id][key.replace("steps_per_s", "us_per_step")] = 1e6 / out[env_id][key]
-    ours, peer = out["VisionAvoid-v0"], out["Pendulum-v1"]
-    out["ratio"] = ours["steps_per_s"] / peer["steps_per_s"]
-    out["ratio_unwrapped"] = ours["unwrapped_steps_per_s"] / peer["unwrapped_steps_per_s"]
+    ids = ("VisionAvoid-v0", "Pendulum-v1")
+    runs = {}
+    for env_id in ids:
+        runs[env_id, "steps_per_s"] = single_env_run(env_id, steps)
+        runs[env_id, "unwrapped_steps_per_s"] = single_env_run(env_id, steps, unwrapped=True)
+    rates = _interleaved_rates(runs, repeats)
+    out = {env_id: {} for env_id in ids}
+    for (env_id, key), values in rates.items():
+        out[env_id][key] = statistics.median(values)
+        out[env_id][key.replace("steps_per_s", "us_per_step")] = 1e6 / out[env_id][key]
+    for key, name in (("steps_per_s", "ratio"), ("unwrapped_steps_per_s", "ratio_unwrapped")):
+        out[name] = _paired_ratio(rates[ids[0], key], rates[ids[1], key])
     return out
 
 
@@ -324,8 +345,9 @@ def _print_reference(r: dict) -> None:
 
 
 # ---------------------------------------------------------------------------------- 4. PPO
-def _ppo_rate(make_env, policy: str, timesteps: int, repeats: int, ppo_kwargs: dict) -> float:
-    """Median SB3 PPO timesteps/s (``learn`` wall time) over fresh models on ``make_env()``."""
+def _ppo_run(make_env, policy: str, timesteps: int, ppo_kwargs: dict):
+    """A callable timing SB3 PPO timesteps/s (``learn`` wall time) of a fresh model on
+    ``make_env()``."""
     from stable_baselines3 import PPO
 
     def run() -> float:
@@ -337,7 +359,7 @@ def _ppo_rate(make_env, policy: str, timesteps: int, repeats: int, ppo_kwargs: d
         env.close()
         return timesteps / elapsed
 
-    return _median_rate(run, repeats)
+    return run
 
 
 class _DictObservation(gym.ObservationWrapper):
@@ -413,6 +435,7 @@ def ppo(quick: bool, repeats: int) -> dict:
     torch.set_num_threads(1)
     timesteps = 2_048 if quick else 8_192
     out = {"timesteps": timesteps, "batch_size": 256, "n_epochs": 4, "net_arch": "64-64"}
+    runs = {}
     for key, (_, env_id, policy, vec, n) in PPO_RUNS.items():
         if vec == "batched":
             make = lambda env_id=env_id, n=n: make_batched_vec_env(env_id, n_envs=n, seed=0)  # noqa: E731
@@ -421,11 +444,16 @@ def ppo(quick: bool, repeats: int) -> dict:
                 env_id, n_envs=n, seed=0, vec_env_cls=DummyVecEnv
             )
         kwargs = {"n_steps": 1024 // n, "batch_size": 256, "n_epochs": 4}
-        out[key] = _ppo_rate(make, policy, timesteps, repeats, kwargs)
-    out["ratio"] = out["VisionAvoid-v0_dummy"] / out["Pendulum-v1_dummy"]
-    out["ratio_like_for_like"] = out["VisionAvoid-v0_dummy"] / out["Pendulum-v1_dict_dummy"]
-    out["ratio_flattened"] = out["VisionAvoid-v0_flat_dummy"] / out["Pendulum-v1_dummy"]
-    out["batched_speedup_64"] = out["VisionAvoid-v0_batched_64"] / out["VisionAvoid-v0_dummy_64"]
+        runs[key] = _ppo_run(make, policy, timesteps, kwargs)
+    rates = _interleaved_rates(runs, repeats)  # the runs take turns: ratios are paired by round
+    out.update({key: statistics.median(values) for key, values in rates.items()})
+    for name, ours, peer in (
+        ("ratio", "VisionAvoid-v0_dummy", "Pendulum-v1_dummy"),
+        ("ratio_like_for_like", "VisionAvoid-v0_dummy", "Pendulum-v1_dict_dummy"),
+        ("ratio_flattened", "VisionAvoid-v0_flat_dummy", "Pendulum-v1_dummy"),
+        ("batched_speedup_64", "VisionAvoid-v0_batched_64", "VisionAvoid-v0_dummy_64"),
+    ):
+        out[name] = _paired_ratio(rates[ours], rates[peer])
     return out
 
 

@@ -1,0 +1,46 @@
+"""``vision-avoid bench``: the runs take turns and ratios pair the same round; the CLI writes JSON.
+
+No timing is asserted (the benchmark is a script); these check its bookkeeping.
+"""
+
+import json
+
+import pytest
+
+from baselines import bench_cmd
+
+
+def test_runs_take_turns_after_one_warm_up_round():
+    calls = []
+
+    def run(key, rates):
+        values = iter(rates)
+
+        def call():
+            calls.append(key)
+            return next(values)
+
+        return call
+
+    runs = {"ours": run("ours", [0.0, 1.0, 3.0]), "peer": run("peer", [0.0, 2.0, 2.0])}
+    rates = bench_cmd._interleaved_rates(runs, repeats=2)
+    assert calls == ["ours", "peer"] * 3
+    assert rates == {"ours": [1.0, 3.0], "peer": [2.0, 2.0]}
+    # Paired by round: the median of 0.5 and 1.5, not the ratio of medians (2 / 2).
+    assert bench_cmd._paired_ratio([1.0, 3.0, 5.0], [2.0, 2.0, 1.0]) == pytest.approx(1.5)
+
+
+def test_quick_single_env_section_writes_json(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    result = bench_cmd.main(["--quick", "--repeats", "1", "--sections", "1", "--out", str(out)])
+    saved = json.loads(out.read_text())
+    assert saved["single_env"]["ratio"] == result["single_env"]["ratio"] > 0.0
+    for env_id in ("VisionAvoid-v0", "Pendulum-v1"):
+        assert saved["single_env"][env_id]["steps_per_s"] > 0.0
+    assert "ratio VisionAvoid-v0 / Pendulum-v1" in capsys.readouterr().out
+
+
+def test_bad_repeats_is_a_one_line_error(capsys):
+    with pytest.raises(SystemExit):
+        bench_cmd.main(["--repeats", "0"])
+    assert "--repeats must be positive" in capsys.readouterr().err
