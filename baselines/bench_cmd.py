@@ -382,9 +382,11 @@ def _flat_vision_avoid():
     return gym.wrappers.FlattenObservation(gym.make("VisionAvoid-v0"))
 
 
-#: PPO runs of section 4: key -> (label, env, policy, vec env, n_envs).
+#: PPO runs of section 4: key -> (label, env, policy, vec env, n_envs), in the order they run:
+#: the runs a ratio compares follow each other, so that they see the same machine speed.
 PPO_RUNS = {
     "Pendulum-v1_dummy": ("Pendulum-v1", "Pendulum-v1", "MlpPolicy", "dummy", 8),
+    "VisionAvoid-v0_dummy": ("VisionAvoid-v0", "VisionAvoid-v0", "MultiInputPolicy", "dummy", 8),
     "Pendulum-v1_dict_dummy": (
         "Pendulum-v1 as a Dict observation",
         _dict_pendulum,
@@ -392,7 +394,6 @@ PPO_RUNS = {
         "dummy",
         8,
     ),
-    "VisionAvoid-v0_dummy": ("VisionAvoid-v0", "VisionAvoid-v0", "MultiInputPolicy", "dummy", 8),
     "VisionAvoid-v0_flat_dummy": (
         "VisionAvoid-v0, flattened",
         _flat_vision_avoid,
