@@ -49,32 +49,11 @@ import numpy as np
 
 import vision_avoid_env  # noqa: F401  (registers the ids)
 
+from .bench_rates import interleaved_rates, median_rate, paired_ratio
+from .bench_reference import _print_reference, reference_agent
+
 #: Vector env sizes of section 2.
 VECTOR_SIZES = (1, 64, 1024)
-
-
-def _median_rate(run, repeats: int) -> float:
-    """Median of ``repeats`` calls of ``run()`` (each returns a rate) after one warm-up call."""
-    run()
-    return statistics.median(run() for _ in range(repeats))
-
-
-def _interleaved_rates(runs: dict, repeats: int) -> dict:
-    """``runs`` (key -> callable returning a rate) called in turn, one warm-up round and then
-    ``repeats`` rounds: key -> the list of its timed rates. Rates compared round by round share
-    the machine's state (these shared machines change speed by up to 1.6x within a minute)."""
-    for run in runs.values():
-        run()
-    rates = {key: [] for key in runs}
-    for _ in range(repeats):
-        for key, run in runs.items():
-            rates[key].append(run())
-    return rates
-
-
-def _paired_ratio(ours: list, peer: list) -> float:
-    """Median over rounds of ``ours / peer`` measured in the same round."""
-    return statistics.median(a / b for a, b in zip(ours, peer, strict=True))
 
 
 # ---------------------------------------------------------------------------------- 1. single env
@@ -106,13 +85,13 @@ def single_env(quick: bool, repeats: int) -> dict:
     for env_id in ids:
         runs[env_id, "steps_per_s"] = single_env_run(env_id, steps)
         runs[env_id, "unwrapped_steps_per_s"] = single_env_run(env_id, steps, unwrapped=True)
-    rates = _interleaved_rates(runs, repeats)
+    rates = interleaved_rates(runs, repeats)
     out = {env_id: {} for env_id in ids}
     for (env_id, key), values in rates.items():
         out[env_id][key] = statistics.median(values)
         out[env_id][key.replace("steps_per_s", "us_per_step")] = 1e6 / out[env_id][key]
     for key, name in (("steps_per_s", "ratio"), ("unwrapped_steps_per_s", "ratio_unwrapped")):
-        out[name] = _paired_ratio(rates[ids[0], key], rates[ids[1], key])
+        out[name] = paired_ratio(rates[ids[0], key], rates[ids[1], key])
     return out
 
 
@@ -167,7 +146,7 @@ def vector_env_rate(env_id: str, num_envs: int, steps: int, repeats: int, warm_u
         shares.append(reset_time[0] / elapsed)
         return steps * num_envs / elapsed
 
-    rate = _median_rate(run, repeats)
+    rate = median_rate(run, repeats)
     env.close()
     return {"env_steps_per_s": rate, "reset_share": statistics.median(shares[1:])}
 
@@ -201,147 +180,6 @@ def _print_vector(r: dict, pendulum: float | None) -> None:
             f"{e['CartPoleVectorEnv_env_steps_per_s']:,.0f} | {times} |"
         )
     print("\n(target at N = 1024: >= 15x Pendulum-v1's single-env steps/s)")
-
-
-# ---------------------------------------------------------------------------------- 3. reference agent
-#: Seeds of section 3 (noise and drop-out phase of the Sec. IV scenario); ``--quick`` uses the first.
-REFERENCE_SEEDS = (0, 1, 2)
-#: Parts of the reference agent timed in section 3 and what each covers (``owner.attribute``).
-REFERENCE_PARTS = {
-    "estimator": ("beliefs.observe", "beliefs.step", "beliefs.beliefs"),
-    "criterion": ("planner._violations", "planner._may_revert"),
-    "deformation": ("module.choose_window", "module.deform_path"),
-    "follower": ("follower.command", "follower.set_path"),
-}
-
-
-def _install_timers(owners: dict, totals: dict) -> list:
-    """Wrap every callable of :data:`REFERENCE_PARTS` so that its wall time adds to ``totals``.
-
-    ``owners`` maps ``beliefs``, ``planner``, ``follower`` to instances (the wrapper is set on the
-    instance) and ``module`` to :mod:`baselines.reference.planner` (its imported functions are
-    replaced). Returns ``(owner, name, original)`` for :func:`_remove_timers`. Parts do not nest.
-    """
-    installed = []
-    for part, targets in REFERENCE_PARTS.items():
-        for target in targets:
-            owner_key, name = target.split(".")
-            owner = owners[owner_key]
-            inner = getattr(owner, name)
-
-            def timed(*args, _inner=inner, _part=part, **kwargs):
-                t0 = time.perf_counter()
-                try:
-                    return _inner(*args, **kwargs)
-                finally:
-                    totals[_part] += time.perf_counter() - t0
-
-            installed.append((owner, name, owner.__dict__.get(name)))
-            setattr(owner, name, timed)
-    return installed
-
-
-def _remove_timers(installed: list) -> None:
-    for owner, name, original in reversed(installed):
-        if original is None:
-            delattr(owner, name)  # an instance attribute shadowing the class's method
-        else:
-            setattr(owner, name, original)
-
-
-def reference_episode(seed: int, totals: dict | None = None) -> dict:
-    """One Sec. IV episode of the reference agent at the default step, reset included in the wall
-    time; with ``totals`` (part -> seconds) the parts are timed too (small wrapper overhead)."""
-    from baselines.policy import make_policy
-    from baselines.reference import planner as planner_module
-
-    env = gym.make("VisionAvoidPaper-v0")
-    policy = make_policy("reference", env.unwrapped.config)
-    t0 = time.perf_counter()
-    observation, info = env.reset(seed=seed)
-    policy.reset(observation, info)
-    installed = []
-    if totals is not None:
-        owners = {
-            "beliefs": policy.estimates,
-            "planner": policy.planner,
-            "follower": policy.planner.follower,  # set_path keeps the same follower
-            "module": planner_module,
-        }
-        installed = _install_timers(owners, totals)
-    try:
-        while True:
-            observation, _, terminated, truncated, info = env.step(policy.act(observation))
-            if terminated or truncated:
-                break
-    finally:
-        _remove_timers(installed)
-    wall = time.perf_counter() - t0
-    diagnostics = policy.diagnostics()
-    deformations = sum(e["kind"].startswith("deform") for e in diagnostics["events"])
-    env.close()
-    return {
-        "sim_s": float(info["time"]),
-        "wall_s": wall,
-        "frames": int(round(info["time"] / env.unwrapped.config.dt)),
-        "deformations": deformations,
-        "replan_s": diagnostics["replan_time"],
-        "success": bool(info["is_success"]),
-    }
-
-
-def reference_agent(quick: bool, repeats: int) -> dict:
-    """Realtime factor of the reference agent on Sec. IV, shares of its parts, re-planning cost."""
-    seeds = REFERENCE_SEEDS[:1] if quick else REFERENCE_SEEDS
-    episodes: list[list[dict]] = []
-
-    def run() -> float:
-        episodes.append([reference_episode(seed) for seed in seeds])
-        return sum(e["sim_s"] for e in episodes[-1]) / sum(e["wall_s"] for e in episodes[-1])
-
-    rate = _median_rate(run, repeats)
-    timed = episodes[1:]  # after the warm-up
-    frames = sum(e["frames"] for e in timed[0])
-    wall = statistics.median(sum(e["wall_s"] for e in rep) for rep in timed)
-    deformations = sum(e["deformations"] for rep in timed for e in rep)
-    replan_s = sum(e["replan_s"] for rep in timed for e in rep)
-
-    totals = dict.fromkeys(REFERENCE_PARTS, 0.0)  # one more pass, with the parts timed
-    instrumented = [reference_episode(seed, totals) for seed in seeds]
-    instrumented_wall = sum(e["wall_s"] for e in instrumented)
-    shares = {part: t / instrumented_wall for part, t in totals.items()}
-    shares["env_and_rest"] = 1.0 - sum(shares.values())
-    return {
-        "env_id": "VisionAvoidPaper-v0",
-        "seeds": list(seeds),
-        "sim_s_per_wall_s": rate,
-        "us_per_frame": 1e6 * wall / frames,
-        "frames_per_repeat": frames,
-        "success": all(e["success"] for rep in timed for e in rep),
-        "share": shares,
-        "us_per_frame_part": {
-            part: 1e6 * t / sum(e["frames"] for e in instrumented) for part, t in totals.items()
-        },
-        "deformations_per_episode": deformations / (len(timed) * len(seeds)),
-        "ms_per_deformation": 1e3 * replan_s / max(deformations, 1),
-    }
-
-
-def _print_reference(r: dict) -> None:
-    print("\n### 3. Reference agent on Sec. IV (VisionAvoidPaper-v0, default step)\n")
-    print(
-        f"{r['sim_s_per_wall_s']:,.0f}x faster than simulated time (target >= 500x), "
-        f"{r['us_per_frame']:.0f} us per frame (env + agent), seeds {r['seeds']}\n"
-    )
-    print("| part | share of the episode | us/frame |\n|---|---:|---:|")
-    for part, share in r["share"].items():
-        us = r["us_per_frame_part"].get(part)
-        print(f"| {part} | {100 * share:.0f}% | {'-' if us is None else f'{us:.1f}'} |")
-    print(
-        f"\nre-planning: {r['deformations_per_episode']:.1f} deformations per episode, "
-        f"{r['ms_per_deformation']:.2f} ms each (shares from one extra pass with timers on "
-        f"the parts; their overhead lands in the parts)"
-    )
 
 
 # ---------------------------------------------------------------------------------- 4. PPO
@@ -446,7 +284,7 @@ def ppo(quick: bool, repeats: int) -> dict:
             )
         kwargs = {"n_steps": 1024 // n, "batch_size": 256, "n_epochs": 4}
         runs[key] = _ppo_run(make, policy, timesteps, kwargs)
-    rates = _interleaved_rates(runs, repeats)  # the runs take turns: ratios are paired by round
+    rates = interleaved_rates(runs, repeats)  # the runs take turns: ratios are paired by round
     out.update({key: statistics.median(values) for key, values in rates.items()})
     for name, ours, peer in (
         ("ratio", "VisionAvoid-v0_dummy", "Pendulum-v1_dummy"),
@@ -454,7 +292,7 @@ def ppo(quick: bool, repeats: int) -> dict:
         ("ratio_flattened", "VisionAvoid-v0_flat_dummy", "Pendulum-v1_dummy"),
         ("batched_speedup_64", "VisionAvoid-v0_batched_64", "VisionAvoid-v0_dummy_64"),
     ):
-        out[name] = _paired_ratio(rates[ours], rates[peer])
+        out[name] = paired_ratio(rates[ours], rates[peer])
     return out
 
 

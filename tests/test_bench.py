@@ -8,6 +8,7 @@ import json
 import pytest
 
 from baselines import bench_cmd
+from baselines.bench_rates import interleaved_rates, paired_ratio
 
 
 def test_runs_take_turns_after_one_warm_up_round():
@@ -23,11 +24,11 @@ def test_runs_take_turns_after_one_warm_up_round():
         return call
 
     runs = {"ours": run("ours", [0.0, 1.0, 3.0]), "peer": run("peer", [0.0, 2.0, 2.0])}
-    rates = bench_cmd._interleaved_rates(runs, repeats=2)
+    rates = interleaved_rates(runs, repeats=2)
     assert calls == ["ours", "peer"] * 3
     assert rates == {"ours": [1.0, 3.0], "peer": [2.0, 2.0]}
     # Paired by round: the median of 0.5 and 1.5, not the ratio of medians (2 / 2).
-    assert bench_cmd._paired_ratio([1.0, 3.0, 5.0], [2.0, 2.0, 1.0]) == pytest.approx(1.5)
+    assert paired_ratio([1.0, 3.0, 5.0], [2.0, 2.0, 1.0]) == pytest.approx(1.5)
 
 
 def test_quick_single_env_section_writes_json(tmp_path, capsys):

@@ -14,8 +14,10 @@ Pieces, each usable on its own:
 - :func:`apply_noise`: multiplicative noise (Sec. IV "1% uniform").
 - Drop-out models (image processing loses a visible target, Eq. 33): :mod:`vision_avoid_env.dropout`.
 - Track slots, so an agent can associate measurements over time: :mod:`vision_avoid_env.tracks`.
-- :class:`Camera` wires them; :func:`frame_to_array` packs a frame into the ``(n_slots, 5)``
-  observation with columns :data:`CAMERA_COLUMNS`.
+- :class:`Camera` wires them for one robot, in Python floats (:func:`scalar_angles` and the
+  rule of :func:`visibility` per obstacle in range); :func:`frame_to_array` packs a frame into
+  the ``(n_slots, 5)`` observation with columns :data:`CAMERA_COLUMNS`. The array functions are
+  what the batched env runs.
 
 Randomness. A camera frame uses ``3 n`` uniform numbers (``n`` obstacles): two noise factors and one
 drop-out number per obstacle (a model that needs no number per frame ignores its row), whatever the
@@ -150,7 +152,8 @@ def natural_visibility(beta, z, radii, sensor_range: float, fov: float, occlusio
 
 
 def visibility(zx, zy, z, beta, radii, sensor_range: float, fov: float, occlusion: bool):
-    """:func:`natural_visibility` from the relative vectors ``z = P - p``: the form the camera uses.
+    """:func:`natural_visibility` from the relative vectors ``z = P - p``: the camera's form (the
+    batched env runs it on arrays, :class:`Camera` the same operations on floats).
 
     Same rule and reason codes; occlusion compares ``cos(lambda_j - lambda_k) = z_j . z_k / (z_j z_k)``
     with ``cos(asin(L_k / z_k))`` without trigonometry (equal to the bearing form up to rounding).
