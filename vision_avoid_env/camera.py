@@ -31,6 +31,7 @@ trailing axes, e.g. one per env), for the same reason.
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 from scipy.special import ndtri
@@ -292,6 +293,7 @@ class CameraFrame:
     time_since_seen, track_age : per slot (s), see :class:`TrackSlots`.
     slot_obstacle : obstacle index per slot, -1 for a free slot (privileged: it names obstacles).
     alpha_true, beta_true, z_true : noise-free Eq. (14) angles and range per obstacle.
+    clearance : distance from the robot centre to the nearest obstacle surface (m).
     reason : int8 per obstacle: :data:`VISIBLE`, :data:`OUT_OF_RANGE`, :data:`OUT_OF_FOV`,
         :data:`OCCLUDED` or :data:`DROPPED`.
     detected : bool per obstacle: naturally visible and not dropped.
@@ -308,7 +310,7 @@ class CameraFrame:
     #: The public attributes, in the order of the list above.
     ATTRIBUTES = (
         *("s", "alpha", "beta", "time_since_seen", "track_age", "slot_obstacle"),
-        *("alpha_true", "beta_true", "z_true", "reason", "detected", "per_slot"),
+        *("alpha_true", "beta_true", "z_true", "clearance", "reason", "detected", "per_slot"),
     )
     __slots__ = ("rows", "slot_obstacle", "ranges", "seen", "_scene", "_reasons", "_cache")
 
@@ -336,6 +338,11 @@ class CameraFrame:
     z_true = property(lambda self: self._built("z_true", lambda: np.array(self.ranges)))
     detected = property(lambda self: self._built("detected", lambda: np.array(self.seen, bool)))
     reason = property(lambda self: self._built("reason", self._reason))
+
+    @property
+    def clearance(self) -> float:
+        """Distance from the robot centre to the nearest obstacle surface (m), inf without any."""
+        return min(map(operator.sub, self.ranges, self._scene[4]), default=math.inf)
 
     def _per_slot(self) -> np.ndarray:
         return np.array(self.rows).reshape(-1, 5)

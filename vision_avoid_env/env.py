@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import math
-import operator
 import pickle
 from collections.abc import Mapping
 
@@ -209,7 +208,6 @@ class VisionAvoidEnv(gym.Env):
         self._centres = _read_only(self.scenario.centres)
         self._radii = _read_only(self.scenario.radii)
         self._danger = _read_only(self._radii + cfg.task.safety_distance)
-        self._radius_list = self._radii.tolist()
         self._goal = (path.x.item(-1), path.y.item(-1))
         start = options.get("start_pose")
         from_start = start is None
@@ -227,7 +225,7 @@ class VisionAvoidEnv(gym.Env):
         self._frame = self.camera.frame(self._x, self._y, self._psi, self.np_random)
         self._trail = [(self._x, self._y)]
         info = self._info(
-            RewardTerms(dict.fromkeys(_REWARD_TERMS, 0.0)), self._clearance(), False, False
+            RewardTerms(dict.fromkeys(_REWARD_TERMS, 0.0)), self._frame.clearance, False, False
         )
         info["path"] = path
         info["scenario"] = self.scenario.name
@@ -252,7 +250,8 @@ class VisionAvoidEnv(gym.Env):
         self._s, self._cross, self._heading = self._table.track(x, y, s_old)
         self._frame = self.camera.frame(x, y, psi, self.np_random)
 
-        clearance = self._clearance()
+        # Collision and cost follow from the clearance (one threshold for every obstacle).
+        clearance = self._frame.clearance
         collision = clearance < self._robot_radius
         cost = 1.0 if clearance < self._safety else 0.0
         gx, gy = self._goal[0] - x, self._goal[1] - y
@@ -279,14 +278,6 @@ class VisionAvoidEnv(gym.Env):
         return self._observe(), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ observation and info
-    def _clearance(self) -> float:
-        """Distance from the robot centre to the nearest obstacle surface (m), inf without any.
-
-        Collision (``< robot.radius``) and cost (``< safety_distance``) follow from it: both
-        thresholds are the same for every obstacle.
-        """
-        return min(map(operator.sub, self._frame.ranges, self._radius_list), default=math.inf)
-
     def _observe(self) -> dict[str, np.ndarray]:
         # One fresh float32 buffer per step, clipped to the space's bounds at once; the three
         # observation arrays are disjoint views of it (fresh every step, as the API promises).

@@ -401,7 +401,12 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         env = near % self.num_envs
         alpha, beta = np.zeros(z.shape), np.zeros(z.shape)  # 0 out of range (never detected)
         a_near, b_near, _ = los_angles(
-            zx.flat[near], zy.flat[near], self._psi[env], self._radii.flat[near], cam.geometry
+            zx.flat[near],
+            zy.flat[near],
+            self._psi[env],
+            self._radii.flat[near],
+            cam.geometry,
+            z.flat[near],
         )
         alpha.flat[near], beta.flat[near] = a_near, b_near
         detected, _, _ = visibility(
