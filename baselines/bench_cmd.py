@@ -7,7 +7,8 @@ Sections (each a function below; the JSON has one entry per section):
    what the wrappers cost;
 2. ``vector_env``: ``gym.make_vec("VisionAvoid-v0", num_envs=N)`` (the batched
    :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`) versus ``CartPoleVectorEnv`` at the
-   same N, with the share of the time spent in autoresets (scenario generation);
+   same N and single-env ``Pendulum-v1``, with the autoresets' share of the time, count per step
+   and cost (each runs the single env's reset: scenario generation);
 3. ``reference_agent``: the paper's agent (``make_policy("reference")``) on the Sec. IV scenario
    (``VisionAvoidPaper-v0``) at the default step: simulated seconds per wall second of whole
    episodes (env and agent), the share of the time in the estimator, the criterion, the
@@ -24,8 +25,8 @@ Random actions are drawn before every timed loop (``Box.sample()`` alone costs a
 than half of Pendulum's step); episodes end and reset inside the loop as in training. Every figure
 is the median of ``--repeats`` timed runs after a warm-up run. Absolute numbers drift on shared
 machines (by up to 1.6x within a minute); the ratios measured in the same run are the figures to
-quote. In sections 1 and 4 the runs take turns, round by round, and each ratio is the median of
-the ratios of the same round.
+quote. In sections 1, 2 and 4 the runs take turns, round by round, and each ratio is the median
+of the ratios of the same round.
 
     vision-avoid bench [--quick] [--repeats 3] [--sections 1 2 3 4 5] [--out bench.json]
     python scripts/benchmark_speed.py ...        # the same
@@ -49,7 +50,7 @@ import numpy as np
 
 import vision_avoid_env  # noqa: F401  (registers the ids)
 
-from .bench_rates import interleaved_rates, median_rate, paired_ratio
+from .bench_rates import interleaved_rates, paired_ratio
 from .bench_reference import _print_reference, reference_agent
 
 #: Vector env sizes of section 2.
@@ -112,11 +113,16 @@ def _print_single(r: dict) -> None:
 
 
 # ---------------------------------------------------------------------------------- 2. vector env
-def vector_env_rate(env_id: str, num_envs: int, steps: int, repeats: int, warm_up: int) -> dict:
-    """Median env-steps/s of ``gym.make_vec(env_id, num_envs)`` (its vector entry point).
+def vector_env_run(
+    env_id: str, num_envs: int, steps: int, warm_up: int, resets: list | None = None
+):
+    """A callable timing env-steps/s of ``gym.make_vec(env_id, num_envs)`` (its vector entry
+    point) over ``steps`` pre-drawn batched actions.
 
-    ``warm_up`` steps first, so that episodes have desynchronised (all sub-envs start together)
-    and autoresets run at their steady rate.
+    ``warm_up`` steps run first, so that episodes have desynchronised (all sub-envs start
+    together) and autoresets run at their steady rate. With ``resets`` (a list), each call appends
+    ``(resets per step, seconds per reset, share of the time in resets)`` of
+    :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`'s autoresets.
     """
     env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     env.action_space.seed(0)
@@ -124,62 +130,92 @@ def vector_env_rate(env_id: str, num_envs: int, steps: int, repeats: int, warm_u
     env.reset(seed=0)
     for k in range(warm_up):
         env.step(actions[k % steps])
-    reset_time = [0.0]
-    if hasattr(env, "_reset_one"):  # time the autoresets of VisionAvoidVectorEnv
+    spent = {"s": 0.0, "count": 0}
+    if resets is not None:
         reset_one = env._reset_one
 
         def timed_reset(*args, **kwargs):
             t0 = time.perf_counter()
             result = reset_one(*args, **kwargs)
-            reset_time[0] += time.perf_counter() - t0
+            spent["s"] += time.perf_counter() - t0
+            spent["count"] += 1
             return result
 
         env._reset_one = timed_reset
-    shares = []
 
     def run() -> float:
-        reset_time[0] = 0.0
+        spent["s"], spent["count"] = 0.0, 0
         t0 = time.perf_counter()
         for a in actions:
             env.step(a)
         elapsed = time.perf_counter() - t0
-        shares.append(reset_time[0] / elapsed)
+        if resets is not None:
+            count = spent["count"]
+            resets.append((count / steps, spent["s"] / max(count, 1), spent["s"] / elapsed))
         return steps * num_envs / elapsed
 
-    rate = median_rate(run, repeats)
-    env.close()
-    return {"env_steps_per_s": rate, "reset_share": statistics.median(shares[1:])}
+    return run
 
 
 def vector_env(quick: bool, repeats: int) -> dict:
+    """Section 2: per N, VisionAvoid's and CartPole's vector envs and single-env Pendulum-v1 take
+    turns round by round; the ratio to Pendulum is paired by round."""
     out = {}
-    warm_up = 100 if quick else 600  # random-action episodes last ~450 steps
+    warm_up = 100 if quick else 600  # random-action episodes last ~400 steps
+    pendulum = single_env_run("Pendulum-v1", 3_000 if quick else 20_000)
     for n in VECTOR_SIZES:
         steps = max(50 if quick else 200, (3_000 if quick else 20_000) // n)
-        ours = vector_env_rate("VisionAvoid-v0", n, steps, repeats, warm_up)
-        cartpole = vector_env_rate("CartPole-v1", n, steps, repeats, warm_up)
+        resets = []
+        runs = {
+            "ours": vector_env_run("VisionAvoid-v0", n, steps, warm_up, resets),
+            "cartpole": vector_env_run("CartPole-v1", n, steps, warm_up),
+            "pendulum": pendulum,
+        }
+        rates = interleaved_rates(runs, repeats)
+        timed = resets[1:]  # after the warm-up round
         out[str(n)] = {
-            "VisionAvoid-v0_env_steps_per_s": ours["env_steps_per_s"],
-            "VisionAvoid-v0_reset_share": ours["reset_share"],
-            "CartPoleVectorEnv_env_steps_per_s": cartpole["env_steps_per_s"],
+            "VisionAvoid-v0_env_steps_per_s": statistics.median(rates["ours"]),
+            "VisionAvoid-v0_reset_share": statistics.median(r[2] for r in timed),
+            "VisionAvoid-v0_resets_per_step": statistics.median(r[0] for r in timed),
+            "VisionAvoid-v0_us_per_reset": 1e6 * statistics.median(r[1] for r in timed),
+            "CartPoleVectorEnv_env_steps_per_s": statistics.median(rates["cartpole"]),
+            "Pendulum-v1_single_steps_per_s": statistics.median(rates["pendulum"]),
+            "x_pendulum_single": paired_ratio(rates["ours"], rates["pendulum"]),
             "steps": steps,
             "warm_up": warm_up,
         }
     return out
 
 
-def _print_vector(r: dict, pendulum: float | None) -> None:
+def _print_vector(r: dict) -> None:
     print("\n### 2. Vector env (gym.make_vec, env-steps/s, autoresets included)\n")
-    print("| N | VisionAvoid-v0 | of it in resets | CartPoleVectorEnv | x Pendulum-v1 single |")
-    print("|---:|---:|---:|---:|---:|")
-    for n, e in r.items():
-        ours = e["VisionAvoid-v0_env_steps_per_s"]
-        times = f"{ours / pendulum:.1f}" if pendulum else "-"
+    print(
+        "| N | VisionAvoid-v0 | of it in resets | resets per step | us per reset "
+        "| CartPoleVectorEnv | Pendulum-v1 single | x Pendulum-v1 |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    sizes = {n: e for n, e in r.items() if n != "wall_s"}
+    for n, e in sizes.items():
         print(
-            f"| {n} | {ours:,.0f} | {100 * e['VisionAvoid-v0_reset_share']:.0f}% | "
-            f"{e['CartPoleVectorEnv_env_steps_per_s']:,.0f} | {times} |"
+            f"| {n} | {e['VisionAvoid-v0_env_steps_per_s']:,.0f} | "
+            f"{100 * e['VisionAvoid-v0_reset_share']:.0f}% | "
+            f"{e['VisionAvoid-v0_resets_per_step']:.2f} | {e['VisionAvoid-v0_us_per_reset']:.0f} | "
+            f"{e['CartPoleVectorEnv_env_steps_per_s']:,.0f} | "
+            f"{e['Pendulum-v1_single_steps_per_s']:,.0f} | {e['x_pendulum_single']:.1f} |"
         )
-    print("\n(target at N = 1024: >= 15x Pendulum-v1's single-env steps/s)")
+    print("\n(target at N = 1024: >= 15x Pendulum-v1's single-env steps/s, paired by round)")
+    big = sizes.get("1024")
+    if big:
+        # The budget of one batched step at the target, against what its autoresets alone cost.
+        budget_ms = 1e3 * 1024 / (15.0 * big["Pendulum-v1_single_steps_per_s"])
+        resets_ms = (
+            1e-3 * big["VisionAvoid-v0_resets_per_step"] * big["VisionAvoid-v0_us_per_reset"]
+        )
+        print(
+            f"at 15x a 1024-env step may take {budget_ms:.2f} ms; its autoresets alone take "
+            f"{resets_ms:.2f} ms (each runs the single env's reset, so that sub-envs reproduce "
+            "single envs)"
+        )
 
 
 # ---------------------------------------------------------------------------------- 4. PPO
@@ -187,10 +223,13 @@ def _ppo_run(make_env, policy: str, timesteps: int, ppo_kwargs: dict):
     """A callable timing SB3 PPO timesteps/s (``learn`` wall time) of a fresh model on
     ``make_env()``."""
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
 
     def run() -> float:
         env = make_env()
         model = PPO(policy, env, seed=0, device="cpu", **ppo_kwargs)
+        # No output: SB3's default logger would make an empty /tmp/SB3-<date> folder per run.
+        model.set_logger(Logger(folder=None, output_formats=[]))
         t0 = time.perf_counter()
         model.learn(timesteps)
         elapsed = time.perf_counter() - t0
@@ -371,7 +410,7 @@ def _print_memory(r: dict) -> None:
 #: Section number -> (JSON key, measure, print).
 SECTIONS = {
     1: ("single_env", single_env, _print_single),
-    2: ("vector_env", vector_env, None),
+    2: ("vector_env", vector_env, _print_vector),
     3: ("reference_agent", reference_agent, _print_reference),
     4: ("ppo", ppo, _print_ppo),
     5: ("memory", memory, _print_memory),
@@ -410,15 +449,7 @@ def benchmark(args) -> dict:
         t0 = time.perf_counter()
         result[key] = measure(args.quick, args.repeats)
         result[key]["wall_s"] = time.perf_counter() - t0
-        if show is not None:
-            show(result[key])
-        else:  # the vector table quotes Pendulum's single-env rate when section 1 ran
-            pendulum = result.get("single_env", {}).get("Pendulum-v1", {}).get("steps_per_s")
-            sizes = {k: v for k, v in result[key].items() if k != "wall_s"}
-            if pendulum:
-                for e in sizes.values():
-                    e["x_pendulum_single"] = e["VisionAvoid-v0_env_steps_per_s"] / pendulum
-            _print_vector(sizes, pendulum)
+        show(result[key])
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         tmp = args.out.with_suffix(args.out.suffix + ".tmp")

@@ -45,3 +45,14 @@ def test_bad_repeats_is_a_one_line_error(capsys):
     with pytest.raises(SystemExit):
         bench_cmd.main(["--repeats", "0"])
     assert "--repeats must be positive" in capsys.readouterr().err
+
+
+def test_quick_vector_section_counts_autoresets(capsys):
+    result = bench_cmd.main(["--quick", "--repeats", "1", "--sections", "2"])["vector_env"]
+    assert set(result) == {"1", "64", "1024", "wall_s"}
+    big = result["1024"]
+    assert big["VisionAvoid-v0_resets_per_step"] > 0.0  # episodes end after the warm-up
+    assert 0.0 < big["VisionAvoid-v0_reset_share"] < 1.0 and big["VisionAvoid-v0_us_per_reset"] > 0
+    assert big["x_pendulum_single"] > 0.0 and big["Pendulum-v1_single_steps_per_s"] > 0.0
+    printed = capsys.readouterr().out
+    assert "| 1024 |" in printed and "its autoresets alone take" in printed

@@ -6,6 +6,7 @@ import pytest
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
 from baselines.learned.sb3_vec import BatchedVecEnv, make_batched_vec_env
@@ -58,6 +59,7 @@ def test_ppo_trains_identically_on_both():
 
     def train(env):
         model = PPO("MultiInputPolicy", env, n_steps=64, batch_size=64, n_epochs=2, seed=0)
+        model.set_logger(Logger(folder=None, output_formats=[]))  # no /tmp/SB3-<date> folder
         before = torch.cat([p.detach().flatten().clone() for p in model.policy.parameters()])
         model.learn(640)
         after = torch.cat([p.detach().flatten() for p in model.policy.parameters()])
