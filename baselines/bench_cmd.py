@@ -53,8 +53,9 @@ import vision_avoid_env  # noqa: F401  (registers the ids)
 from .bench_rates import interleaved_rates, paired_ratio
 from .bench_reference import _print_reference, reference_agent
 
-#: Vector env sizes of section 2.
-VECTOR_SIZES = (1, 64, 1024)
+#: Vector env sizes of section 2, and those up to which it also times ``SyncVectorEnv``.
+VECTOR_SIZES = (1, 8, 64, 1024)
+SYNC_MAX_ENVS = 64
 
 
 # ---------------------------------------------------------------------------------- 1. single env
@@ -114,17 +115,22 @@ def _print_single(r: dict) -> None:
 
 # ---------------------------------------------------------------------------------- 2. vector env
 def vector_env_run(
-    env_id: str, num_envs: int, steps: int, warm_up: int, resets: list | None = None
+    env_id: str,
+    num_envs: int,
+    steps: int,
+    warm_up: int,
+    resets: list | None = None,
+    mode: str = "vector_entry_point",
 ):
     """A callable timing env-steps/s of ``gym.make_vec(env_id, num_envs)`` (its vector entry
-    point) over ``steps`` pre-drawn batched actions.
+    point, or another ``vectorization_mode``) over ``steps`` pre-drawn batched actions.
 
     ``warm_up`` steps run first, so that episodes have desynchronised (all sub-envs start
     together) and autoresets run at their steady rate. With ``resets`` (a list), each call appends
     ``(resets per step, seconds per reset, share of the time in resets)`` of
     :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`'s autoresets.
     """
-    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(steps)]
     env.reset(seed=0)
@@ -159,7 +165,8 @@ def vector_env_run(
 
 def vector_env(quick: bool, repeats: int) -> dict:
     """Section 2: per N, VisionAvoid's and CartPole's vector envs and single-env Pendulum-v1 take
-    turns round by round; the ratio to Pendulum is paired by round."""
+    turns round by round; the ratio to Pendulum is paired by round. Up to ``SYNC_MAX_ENVS``
+    envs, ``SyncVectorEnv`` over single VisionAvoid envs takes a turn too (where it is faster)."""
     out = {}
     warm_up = 100 if quick else 600  # random-action episodes last ~400 steps
     pendulum = single_env_run("Pendulum-v1", 3_000 if quick else 20_000)
@@ -171,6 +178,8 @@ def vector_env(quick: bool, repeats: int) -> dict:
             "cartpole": vector_env_run("CartPole-v1", n, steps, warm_up),
             "pendulum": pendulum,
         }
+        if n <= SYNC_MAX_ENVS:
+            runs["sync"] = vector_env_run("VisionAvoid-v0", n, steps, warm_up, mode="sync")
         rates = interleaved_rates(runs, repeats)
         timed = resets[1:]  # after the warm-up round
         out[str(n)] = {
@@ -184,6 +193,8 @@ def vector_env(quick: bool, repeats: int) -> dict:
             "steps": steps,
             "warm_up": warm_up,
         }
+        if "sync" in rates:
+            out[str(n)]["VisionAvoid-v0_sync_env_steps_per_s"] = statistics.median(rates["sync"])
     return out
 
 
@@ -191,15 +202,17 @@ def _print_vector(r: dict) -> None:
     print("\n### 2. Vector env (gym.make_vec, env-steps/s, autoresets included)\n")
     print(
         "| N | VisionAvoid-v0 | of it in resets | resets per step | us per reset "
-        "| CartPoleVectorEnv | Pendulum-v1 single | x Pendulum-v1 |"
+        "| VisionAvoid-v0 SyncVectorEnv | CartPoleVectorEnv | Pendulum-v1 single | x Pendulum-v1 |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     sizes = {n: e for n, e in r.items() if n != "wall_s"}
     for n, e in sizes.items():
+        sync = e.get("VisionAvoid-v0_sync_env_steps_per_s")
         print(
             f"| {n} | {e['VisionAvoid-v0_env_steps_per_s']:,.0f} | "
             f"{100 * e['VisionAvoid-v0_reset_share']:.0f}% | "
             f"{e['VisionAvoid-v0_resets_per_step']:.2f} | {e['VisionAvoid-v0_us_per_reset']:.0f} | "
+            f"{'-' if sync is None else f'{sync:,.0f}'} | "
             f"{e['CartPoleVectorEnv_env_steps_per_s']:,.0f} | "
             f"{e['Pendulum-v1_single_steps_per_s']:,.0f} | {e['x_pendulum_single']:.1f} |"
         )

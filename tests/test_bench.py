@@ -49,7 +49,9 @@ def test_bad_repeats_is_a_one_line_error(capsys):
 
 def test_quick_vector_section_counts_autoresets(capsys):
     result = bench_cmd.main(["--quick", "--repeats", "1", "--sections", "2"])["vector_env"]
-    assert set(result) == {"1", "64", "1024", "wall_s"}
+    assert set(result) == {"1", "8", "64", "1024", "wall_s"}
+    assert result["8"]["VisionAvoid-v0_sync_env_steps_per_s"] > 0.0  # SyncVectorEnv beside it
+    assert "VisionAvoid-v0_sync_env_steps_per_s" not in result["1024"]
     big = result["1024"]
     assert big["VisionAvoid-v0_resets_per_step"] > 0.0  # episodes end after the warm-up
     assert 0.0 < big["VisionAvoid-v0_reset_share"] < 1.0 and big["VisionAvoid-v0_us_per_reset"] > 0
