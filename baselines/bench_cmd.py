@@ -25,8 +25,9 @@ Random actions are drawn before every timed loop (``Box.sample()`` alone costs a
 than half of Pendulum's step); episodes end and reset inside the loop as in training. Every figure
 is the median of ``--repeats`` timed runs after a warm-up run. Absolute numbers drift on shared
 machines (by up to 1.6x within a minute); the ratios measured in the same run are the figures to
-quote. In sections 1, 2 and 4 the runs take turns, round by round, and each ratio is the median
-of the ratios of the same round.
+quote. In sections 1 to 4 the runs take turns, round by round, and each ratio is the median of
+the ratios of the same round. Section 3 also prices a frame in Pendulum-v1 steps of the same
+round, and from that gives the rate where Pendulum steps in the 10.5 us that issue 6 quotes.
 
     vision-avoid bench [--quick] [--repeats 3] [--sections 1 2 3 4 5] [--out bench.json]
     python scripts/benchmark_speed.py ...        # the same
@@ -50,7 +51,7 @@ import numpy as np
 
 import vision_avoid_env  # noqa: F401  (registers the ids)
 
-from .bench_rates import interleaved_rates, paired_ratio
+from .bench_rates import interleaved_rates, paired_ratio, single_env_run
 from .bench_reference import _print_reference, reference_agent
 
 #: Vector env sizes of section 2, and those up to which it also times ``SyncVectorEnv``.
@@ -59,26 +60,6 @@ SYNC_MAX_ENVS = 64
 
 
 # ---------------------------------------------------------------------------------- 1. single env
-def single_env_run(env_id: str, steps: int, unwrapped: bool = False):
-    """A callable timing ``steps`` steps/s of ``gym.make(env_id)`` (or its unwrapped env) under
-    pre-drawn actions, resetting where episodes end."""
-    made = gym.make(env_id)
-    env = made.unwrapped if unwrapped else made
-    made.action_space.seed(0)
-    actions = [made.action_space.sample() for _ in range(steps)]
-    env.reset(seed=0)
-
-    def run() -> float:
-        t0 = time.perf_counter()
-        for a in actions:
-            _, _, terminated, truncated, _ = env.step(a)
-            if terminated or truncated:
-                env.reset()
-        return steps / (time.perf_counter() - t0)
-
-    return run
-
-
 def single_env(quick: bool, repeats: int) -> dict:
     """Section 1, the four runs interleaved round by round; ratios are paired by round."""
     steps = 3_000 if quick else 20_000

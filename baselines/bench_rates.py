@@ -1,4 +1,5 @@
-"""Rates of ``vision-avoid bench``: medians of repeated runs, and runs that take turns.
+"""Rates of ``vision-avoid bench``: runs that take turns, ratios paired by round, and the
+single-env step rate that sections 1 to 3 compare with.
 
 These shared machines change speed by up to 1.6x within a minute, so rates to be compared are
 measured in turns and their ratio is taken round by round.
@@ -7,12 +8,9 @@ measured in turns and their ratio is taken round by round.
 from __future__ import annotations
 
 import statistics
+import time
 
-
-def median_rate(run, repeats: int) -> float:
-    """Median of ``repeats`` calls of ``run()`` (each returns a rate) after one warm-up call."""
-    run()
-    return statistics.median(run() for _ in range(repeats))
+import gymnasium as gym
 
 
 def interleaved_rates(runs: dict, repeats: int) -> dict:
@@ -31,3 +29,23 @@ def interleaved_rates(runs: dict, repeats: int) -> dict:
 def paired_ratio(ours: list, peer: list) -> float:
     """Median over rounds of ``ours / peer`` measured in the same round."""
     return statistics.median(a / b for a, b in zip(ours, peer, strict=True))
+
+
+def single_env_run(env_id: str, steps: int, unwrapped: bool = False):
+    """A callable timing ``steps`` steps/s of ``gym.make(env_id)`` (or its unwrapped env) under
+    pre-drawn actions, resetting where episodes end."""
+    made = gym.make(env_id)
+    env = made.unwrapped if unwrapped else made
+    made.action_space.seed(0)
+    actions = [made.action_space.sample() for _ in range(steps)]
+    env.reset(seed=0)
+
+    def run() -> float:
+        t0 = time.perf_counter()
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+        return steps / (time.perf_counter() - t0)
+
+    return run

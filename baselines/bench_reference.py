@@ -12,10 +12,13 @@ import gymnasium as gym
 
 import vision_avoid_env  # noqa: F401  (registers the ids)
 
-from .bench_rates import median_rate
+from .bench_rates import interleaved_rates, paired_ratio, single_env_run
 
 #: Seeds of section 3 (noise and drop-out phase of the Sec. IV scenario); ``--quick`` uses the first.
 REFERENCE_SEEDS = (0, 1, 2)
+#: Pendulum-v1's step (s, actions drawn beforehand) on the machine whose peer figures issue 6
+#: quotes ("about 10.5 us ... about 95,000 steps/s").
+ISSUE_PENDULUM_STEP_S = 10.5e-6
 #: Parts of the reference agent timed in section 3 and what each covers (``owner.attribute``).
 REFERENCE_PARTS = {
     "estimator": ("beliefs.observe", "beliefs.step", "beliefs.beliefs"),
@@ -109,8 +112,16 @@ def reference_agent(quick: bool, repeats: int) -> dict:
         episodes.append([reference_episode(seed) for seed in seeds])
         return sum(e["sim_s"] for e in episodes[-1]) / sum(e["wall_s"] for e in episodes[-1])
 
-    rate = median_rate(run, repeats)
+    # Pendulum-v1 takes turns with the episodes: a frame's cost in Pendulum steps is a ratio of
+    # the same round, which the machine's speed phases do not move.
+    pendulum = single_env_run("Pendulum-v1", 1_000 if quick else 20_000)
+    rates = interleaved_rates({"reference": run, "pendulum": pendulum}, repeats)
+    rate = statistics.median(rates["reference"])
     timed = episodes[1:]  # after the warm-up
+    # A frame in Pendulum steps, and the rate on a machine where Pendulum steps in the issue's
+    # 10.5 us: both ratios of the same round.
+    per_pendulum = paired_ratio(rates["reference"], rates["pendulum"])  # sim s per Pendulum step
+    dt = timed[0][0]["sim_s"] / timed[0][0]["frames"]
     frames = sum(e["frames"] for e in timed[0])
     wall = statistics.median(sum(e["wall_s"] for e in rep) for rep in timed)
     deformations = sum(e["deformations"] for rep in timed for e in rep)
@@ -132,6 +143,9 @@ def reference_agent(quick: bool, repeats: int) -> dict:
         "us_per_frame_part": {
             part: 1e6 * t / sum(e["frames"] for e in instrumented) for part, t in totals.items()
         },
+        "pendulum_steps_per_frame": dt / per_pendulum,
+        "Pendulum-v1_steps_per_s": statistics.median(rates["pendulum"]),
+        "sim_s_per_wall_s_at_issue_speed": per_pendulum / ISSUE_PENDULUM_STEP_S,
         "deformations_per_episode": deformations / (len(timed) * len(seeds)),
         "ms_per_deformation": 1e3 * replan_s / max(deformations, 1),
     }
@@ -141,7 +155,10 @@ def _print_reference(r: dict) -> None:
     print("\n### 3. Reference agent on Sec. IV (VisionAvoidPaper-v0, default step)\n")
     print(
         f"{r['sim_s_per_wall_s']:,.0f}x faster than simulated time (target >= 500x), "
-        f"{r['us_per_frame']:.0f} us per frame (env + agent), seeds {r['seeds']}\n"
+        f"{r['us_per_frame']:.0f} us per frame (env + agent), seeds {r['seeds']}; a frame costs "
+        f"{r['pendulum_steps_per_frame']:.1f} Pendulum-v1 steps (Pendulum at "
+        f"{r['Pendulum-v1_steps_per_s']:,.0f} steps/s in the same rounds), so "
+        f"{r['sim_s_per_wall_s_at_issue_speed']:,.0f}x where Pendulum steps in the issue's 10.5 us\n"
     )
     print("| part | share of the episode | us/frame |\n|---|---:|---:|")
     for part, share in r["share"].items():

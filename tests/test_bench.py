@@ -58,3 +58,13 @@ def test_quick_vector_section_counts_autoresets(capsys):
     assert big["x_pendulum_single"] > 0.0 and big["Pendulum-v1_single_steps_per_s"] > 0.0
     printed = capsys.readouterr().out
     assert "| 1024 |" in printed and "its autoresets alone take" in printed
+
+
+def test_quick_reference_section_prices_a_frame_in_pendulum_steps(capsys):
+    result = bench_cmd.main(["--quick", "--repeats", "1", "--sections", "3"])["reference_agent"]
+    assert result["success"] and result["pendulum_steps_per_frame"] > 1.0  # an agent and an env
+    # Both express one round's ratio: a frame is dt = 0.05 s of simulated time.
+    assert result["sim_s_per_wall_s_at_issue_speed"] == pytest.approx(
+        0.05 / (result["pendulum_steps_per_frame"] * 10.5e-6)
+    )
+    assert "Pendulum-v1 steps" in capsys.readouterr().out
