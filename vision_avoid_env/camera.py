@@ -468,7 +468,7 @@ class Camera:
             raise ValueError(f"centres must have shape (n, 2), got {centres.shape}")
         if radii.shape != (centres.shape[0],):
             raise ValueError(f"radii must have shape ({centres.shape[0]},), got {radii.shape}")
-        if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii)) and np.all(radii > 0)):
+        if not (np.isfinite(centres).all() and np.isfinite(radii).all() and (radii > 0).all()):
             raise ValueError("obstacle centres must be finite and radii positive and finite")
         n = radii.shape[0]
         # Python floats: a frame touches a handful of obstacles, where numpy calls cost more.

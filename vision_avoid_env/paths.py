@@ -141,7 +141,7 @@ def _arclength_nodes(velocity: np.ndarray, intervals: int):
         )
     pieces = (speed[:, :-2:2] + 4.0 * speed[:, 1::2] + speed[:, 2::2]) / (6.0 * intervals)
     s = np.zeros((velocity.shape[2], intervals + 1))
-    np.cumsum(pieces, axis=1, out=s[:, 1:])
+    pieces.cumsum(axis=1, out=s[:, 1:])
     return u[::2], s
 
 
@@ -201,7 +201,7 @@ class Path:
         intervals = max(16, math.ceil(_NODES_PER_DS * longest / ds))
         u_nodes, s_nodes = _arclength_nodes(coeffs[:5, 2:4, :, None], intervals)
         starts = np.zeros(m + 1)
-        np.cumsum(s_nodes[:, -1], out=starts[1:])
+        s_nodes[:, -1].cumsum(out=starts[1:])
         total = starts[-1]
         n = max(2, int(round(total / ds)) + 1)
         step = total / (n - 1)
@@ -218,7 +218,7 @@ class Path:
         owner = np.minimum(chain.astype(np.intp), m - 1)
         u = chain - owner
         # Each sample's coefficients (powers, rows, samples): one Horner pass over all segments.
-        per_sample = np.repeat(coeffs, np.bincount(owner, minlength=m), axis=2)
+        per_sample = coeffs.repeat(np.bincount(owner, minlength=m), axis=2)
         x, y, dx, dy, ddx, ddy = _horner(per_sample, u)
         speed2 = dx * dx + dy * dy
         psi = _unwrap(np.arctan2(dy, dx))
@@ -261,7 +261,8 @@ class Path:
                 a0 = a.item(k)  # Python floats: scalar arithmetic without numpy overhead
                 out.append(a0 + w * (a.item(k + 1) - a0))
             return tuple(out)
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        s = np.asarray(s, dtype=float)
+        s = np.minimum(np.maximum(s, 0.0), self.length)  # np.clip's result, without its overhead
         return tuple(np.interp(s, self.s, a) for a in (self.x, self.y, self.psi, self.kappa))
 
     def frenet_errors(self, x: float, y: float, s: float):
@@ -291,7 +292,7 @@ class Path:
             hi = min(self.x.size, int((s_hint + window) / self.ds) + 2)
         dx = self.x[lo:hi] - x
         dy = self.y[lo:hi] - y
-        k = lo + int(np.argmin(dx * dx + dy * dy))
+        k = lo + int((dx * dx + dy * dy).argmin())
         best_s, best_d2 = k * self.ds, math.inf
         for j in (k - 1, k):
             if 0 <= j < self.x.size - 1:
@@ -331,9 +332,10 @@ TRACK_JUMPS = 2
 
 def _segment_tables(path: Path):
     """Per-segment vectors ``e_k = q_{k+1} - q_k`` and ``1 / |e_k|^2`` of a path's table."""
-    ex, ey = np.diff(path.x), np.diff(path.y)
+    x, y = path.x, path.y
+    ex, ey = x[1:] - x[:-1], y[1:] - y[:-1]  # np.diff's operations, without its overhead
     len2 = ex * ex + ey * ey
-    if not np.all(len2 > 0.0):
+    if not len2.min() > 0.0:  # (False for a NaN too, as np.all(len2 > 0) would be)
         raise ValueError("a path table needs distinct consecutive points to be tracked")
     return ex, ey, 1.0 / len2
 

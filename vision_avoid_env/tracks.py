@@ -43,6 +43,8 @@ class TrackSlots:
         # 1 ns of slack: a sum of k frames of dt that equals the timeout in exact arithmetic
         # (20 x 0.05 s = 1.0000000000000002 s) must not release the slot a frame early.
         self.release_after = self.timeout + _TIME_SLACK
+        # The slot table of a frame with every slot free: a constant, handed out as copies.
+        self._all_free = np.full(self.n_slots, -1, dtype=np.intp)
         self.reset(0)
 
     def reset(self, n_obstacles: int) -> None:
@@ -55,7 +57,6 @@ class TrackSlots:
         self._last_seen = [0.0] * self.n_slots
         self._bound_at = [0.0] * self.n_slots
         self._n_bound = 0
-        self._all_free = np.full(self.n_slots, -1, dtype=np.intp)
 
     @property
     def time_since_seen(self) -> np.ndarray:
