@@ -53,6 +53,7 @@ import vision_avoid_env  # noqa: F401  (registers the ids)
 
 from .bench_rates import interleaved_rates, paired_ratio, single_env_run
 from .bench_reference import _print_reference, reference_agent
+from .io import prepare_out_dir, write_json
 
 #: Vector env sizes of section 2, and those up to which it also times ``SyncVectorEnv``.
 VECTOR_SIZES = (1, 8, 64, 1024)
@@ -430,6 +431,8 @@ def benchmark(args) -> dict:
     """Run the sections of ``args``, print their tables, write the JSON if asked; the results."""
     if args.repeats < 1:
         raise ValueError("--repeats must be positive")
+    if args.out is not None:  # before minutes of timing, not after
+        prepare_out_dir(args.out.parent)
     result = {
         "repeats": args.repeats,
         "quick": args.quick,
@@ -445,10 +448,7 @@ def benchmark(args) -> dict:
         result[key]["wall_s"] = time.perf_counter() - t0
         show(result[key])
     if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_suffix(args.out.suffix + ".tmp")
-        tmp.write_text(json.dumps(result, indent=2))
-        tmp.replace(args.out)
+        write_json(args.out, result)
     return result
 
 

@@ -64,6 +64,17 @@ def test_cli_unwritable_output(tmp_path, capsys):
     assert blocker.read_text() == "not a folder"  # nothing already written is lost
 
 
+def test_bench_unwritable_output_fails_before_timing(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    args = ["bench", "--quick", "--repeats", "1", "--sections", "1"]
+    assert main([*args, "--out", str(blocker / "bench.json")]) == 2
+    captured = capsys.readouterr()
+    assert "is not a directory" in captured.err and len(captured.err.strip().splitlines()) == 1
+    assert "Single env" not in captured.out  # no section ran
+    assert blocker.read_text() == "not a folder"
+
+
 CONFIG_CASES = [
     ({"camera": {"sensor_range": 0}}, "out of range"),
     ({"camera": {"fov_deg": 400}}, "out of range"),
