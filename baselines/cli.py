@@ -31,6 +31,30 @@ class UsageError(Exception):
     """Bad command-line input detected after parsing (exit code 2, one line)."""
 
 
+#: What a command raises for bad input: one line on stderr and exit code 2, not a traceback.
+BAD_INPUT = (
+    UsageError,
+    ConfigError,
+    ValueError,
+    FileNotFoundError,
+    PermissionError,
+    IsADirectoryError,
+)
+
+
+def run_reporting_errors(prog: str, call) -> int:
+    """``call()``'s exit code; bad input (:data:`BAD_INPUT`) ends with one line ``prog: error:
+    ...`` on stderr and 2, an interrupt with 130. The scripts in ``scripts/`` run through it too."""
+    try:
+        return int(call() or 0)
+    except BAD_INPUT as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="vision-avoid",
@@ -47,21 +71,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     module = importlib.import_module(COMMANDS[args.command][0])
-    try:
-        return int(module.run(args) or 0)
-    except (
-        UsageError,
-        ConfigError,
-        ValueError,
-        FileNotFoundError,
-        PermissionError,
-        IsADirectoryError,
-    ) as exc:
-        print(f"vision-avoid {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"vision-avoid {args.command}: interrupted", file=sys.stderr)
-        return 130
+    return run_reporting_errors(f"vision-avoid {args.command}", lambda: module.run(args))
 
 
 if __name__ == "__main__":

@@ -43,7 +43,10 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 
 
 def json_safe(value):
-    """``value`` with numpy scalars and arrays made plain and non-finite floats replaced by ``None``."""
+    """``value`` with numpy scalars and arrays made plain, paths made strings and non-finite
+    floats replaced by ``None``."""
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
     if isinstance(value, Mapping):
         return {str(k): json_safe(v) for k, v in value.items()}
     if isinstance(value, np.ndarray):

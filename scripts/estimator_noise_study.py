@@ -28,14 +28,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
-import os
-import tempfile
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+from baselines.cli import run_reporting_errors
+from baselines.io import prepare_out_dir, write_json
 from baselines.reference.estimator import PAPER_GAINS, EstimatorGains, FastEstimatorBank
 from vision_avoid_env.camera import apply_noise, true_angles
 from vision_avoid_env.dropout import PeriodicDropout
@@ -62,8 +63,25 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="filter bandwidths (rad/s) of the 20 Hz grid")  # fmt: skip
     p.add_argument("--noise", type=float, default=0.01, help="uniform relative noise half-width")
     p.add_argument("--top", type=int, default=8, help="grid rows shown in the table")
-    p.add_argument("--out", type=str, default=None, help="write all results as JSON here")
+    p.add_argument("--out", type=Path, default=None, help="write all results as JSON here")
     return p.parse_args(argv)
+
+
+def check_args(args) -> None:
+    """One-line ``ValueError`` for values the study cannot run with; the ``--out`` folder is
+    checked before the study's minutes of work, not after."""
+    if args.seeds < 1 or args.top < 1:
+        raise ValueError(f"--seeds and --top must be positive, got {args.seeds} and {args.top}")
+    for name in ("sizes", "rates", "gammas", "cs"):
+        values = getattr(args, name)
+        if not all(v > 0.0 and math.isfinite(v) for v in values):
+            raise ValueError(f"--{name} must be positive and finite, got {values}")
+    if not all(g >= 0.0 and math.isfinite(g) for g in args.gaps):
+        raise ValueError(f"--gaps must be non-negative and finite, got {args.gaps}")
+    if not 0.0 <= args.noise < 1.0:
+        raise ValueError(f"--noise must lie in [0, 1), got {args.noise}")
+    if args.out is not None:
+        prepare_out_dir(args.out.parent)
 
 
 def make_streams(args, rate: float, rng: np.random.Generator):
@@ -167,16 +185,9 @@ def markdown(rows, sizes) -> str:
     return "\n".join(lines)
 
 
-def write_json_atomic(path: str, payload) -> None:
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(payload, fh, indent=2)
-    os.replace(tmp, path)
-
-
 def main(argv=None) -> None:
     args = parse_args(argv)
+    check_args(args)
     rng = np.random.default_rng(args.seed)
     start = time.perf_counter()
     rows = []
@@ -209,8 +220,8 @@ def main(argv=None) -> None:
               f"c = {best['c']:g} ({best['median']:.4f})")  # fmt: skip
     print(f"{time.perf_counter() - start:.1f} s")
     if args.out:
-        write_json_atomic(args.out, {"args": vars(args), "paper": rows, "grid_20hz": grid_rows})
+        write_json(args.out, {"args": vars(args), "paper": rows, "grid_20hz": grid_rows})
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_reporting_errors("estimator_noise_study.py", main))

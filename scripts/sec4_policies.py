@@ -11,9 +11,11 @@ and the mean final size-estimate error of each obstacle (the agent's last ``L_ha
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
+from baselines.cli import run_reporting_errors
 from baselines.evaluation import evaluate
 from baselines.reference.bounds import DANGER_RADIUS_POLICIES
 from baselines.reproduce import _final_sizes
@@ -26,10 +28,7 @@ def main(argv=None) -> None:
     parser.add_argument("--workers", type=int, default=1)
     args = parser.parse_args(argv)
     suite = get_suite("paper")
-    print(
-        "| policy | collisions | min clearance m (worst) | danger s | path ratio | size err L1 | L2 |"
-    )
-    print("|---|---|---|---|---|---|---|")
+    rows = []  # every policy runs before the table prints (bad input fails before any line)
     for policy in DANGER_RADIUS_POLICIES:
         ev = evaluate(
             f"reference-{policy}",
@@ -45,13 +44,18 @@ def main(argv=None) -> None:
                 for r in ev.results
             ]
         )
-        print(
+        rows.append(
             f"| {policy} | {sum(r['collision'] for r in ev.rows)}/{s['episodes']} | "
             f"{s['mean_min_clearance']:.2f} ({s['worst_min_clearance']:.2f}) | {s['mean_cost']:.2f} | "
             f"{s['mean_path_length_ratio']:.3f} | {np.nanmean(errors[:, 0]):.3f} | "
             f"{np.nanmean(errors[:, 1]):.3f} |"
         )
+    print(
+        "| policy | collisions | min clearance m (worst) | danger s | path ratio | size err L1 | L2 |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    print("\n".join(rows))
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_reporting_errors("sec4_policies.py", main))

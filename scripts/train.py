@@ -15,15 +15,14 @@ standard --out results/ppo``.
 from __future__ import annotations
 
 import argparse
+import sys
 
+from baselines.cli import run_reporting_errors
 from baselines.learned.train_cmd import add_arguments, settings_from_args
 from baselines.learned.training import train
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    args = parser.parse_args()
+def main(args) -> None:
     # 1. The run's settings; the hyperparameters come from the rl-zoo3 file.
     settings = settings_from_args(args)
     # 2. Envs (seeded, wrapped, normalised), model, callbacks (validation, checkpoints), TensorBoard,
@@ -36,4 +35,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    args = parser.parse_args()
+    # Bad input (a missing config, an invalid setting) ends with one line, as with vision-avoid.
+    sys.exit(run_reporting_errors("train.py", lambda: main(args)))

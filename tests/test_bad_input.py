@@ -1,5 +1,9 @@
 """Every kind of bad input gets one clear line (CLI: exit code 2, no traceback) and writes nothing."""
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -7,6 +11,7 @@ from baselines.cli import main
 from vision_avoid_env.config import ConfigError, load_config, make_config
 from vision_avoid_env.env import VisionAvoidEnv
 
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 CLI_CASES = [
     (["evaluate", "--policy", "nope", "--suite", "standard"], "unknown policy 'nope'"),
     (["evaluate", "--policy", "naive", "--suite", "nope"], "unknown suite"),
@@ -73,6 +78,44 @@ def test_bench_unwritable_output_fails_before_timing(tmp_path, capsys):
     assert "is not a directory" in captured.err and len(captured.err.strip().splitlines()) == 1
     assert "Single env" not in captured.out  # no section ran
     assert blocker.read_text() == "not a folder"
+
+
+SCRIPT_CASES = [
+    (["estimator_noise_study.py", "--seeds", "0"], "--seeds"),
+    (["estimator_noise_study.py", "--rates", "0"], "--rates"),
+    (["estimator_noise_study.py", "--noise", "1.5"], "--noise"),
+    (["sec4_policies.py", "--episodes", "0"], "episodes"),
+    (["train.py", "--algo", "ppo", "--timesteps", "0", "--out", "{tmp}/run"], "timesteps"),
+]
+
+
+@pytest.mark.parametrize("args, message", SCRIPT_CASES)
+def test_scripts_bad_values_exit_2_with_one_line(args, message, tmp_path):
+    script, *rest = args
+    done = subprocess.run(
+        [sys.executable, str(SCRIPTS / script), *(a.format(tmp=tmp_path) for a in rest)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    err = done.stderr.strip()
+    assert done.returncode == 2 and "Traceback" not in err, err
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert done.stdout == "" and not any(tmp_path.iterdir())  # nothing printed or written
+
+
+def test_script_unwritable_output_fails_before_the_study(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    script = SCRIPTS / "estimator_noise_study.py"
+    done = subprocess.run(
+        [sys.executable, str(script), "--out", str(blocker / "study.json")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2 and "is not a directory" in done.stderr
+    assert done.stdout == "" and blocker.read_text() == "not a folder"
 
 
 CONFIG_CASES = [
