@@ -432,6 +432,8 @@ def benchmark(args) -> dict:
     if args.repeats < 1:
         raise ValueError("--repeats must be positive")
     if args.out is not None:  # before minutes of timing, not after
+        if args.out.is_dir():
+            raise ValueError(f"--out '{args.out}' is a directory: name the JSON file to write")
         prepare_out_dir(args.out.parent)
     result = {
         "repeats": args.repeats,

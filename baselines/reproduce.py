@@ -65,6 +65,8 @@ def reproduce(
 
     if not dt > 0:
         raise ValueError(f"--dt must be positive, got {dt}")
+    if seed < 0:
+        raise ValueError(f"--seed must be a non-negative integer, got {seed}")
     out = prepare_out_dir(out)
     config = make_config(dt=dt, scenario={"kind": "paper"})
     t0 = time.perf_counter()

@@ -26,6 +26,7 @@ CLI_CASES = [
     (["compare", "--episodes", "0"], "episodes"),
     (["reproduce", "--dt", "0"], "dt"),
     (["reproduce", "--dt", "-0.01"], "dt"),
+    (["reproduce", "--seed", "-5"], "--seed"),
     (["estimators", "--seeds", "0"], "seeds"),
 ]
 ARGPARSE_CASES = [
@@ -67,6 +68,14 @@ def test_cli_unwritable_output(tmp_path, capsys):
     assert main([*args, "--out", str(blocker / "sub")]) == 2
     assert len(_one_line_error(capsys).splitlines()) == 1
     assert blocker.read_text() == "not a folder"  # nothing already written is lost
+
+
+def test_bench_output_that_is_a_folder_fails_before_timing(tmp_path, capsys):
+    args = ["bench", "--quick", "--repeats", "1", "--sections", "1"]
+    assert main([*args, "--out", str(tmp_path)]) == 2
+    captured = capsys.readouterr()
+    assert "is a directory" in captured.err and len(captured.err.strip().splitlines()) == 1
+    assert captured.out == "" and not any(tmp_path.iterdir())
 
 
 def test_bench_unwritable_output_fails_before_timing(tmp_path, capsys):
