@@ -158,6 +158,9 @@ def test_reset_option_errors():
     env = gym.make("VisionAvoid-v0")
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"scenery": 1})
+    for pose in ((0.0, 0.0), (0.0, np.nan, 0.0), (0.0, 0.0, np.inf), "abc", 5):
+        with pytest.raises(ValueError, match="'start_pose' must be three finite numbers"):
+            env.reset(options={"start_pose": pose})
     with pytest.raises(ValueError, match="overlap"):
         env.reset(
             options={

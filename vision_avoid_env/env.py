@@ -213,7 +213,7 @@ class VisionAvoidEnv(gym.Env):
         from_start = start is None
         if from_start:
             start = (path.x.item(0), path.y.item(0), path.psi.item(0))
-        self._x, self._y, self._psi = (float(v) for v in start)
+        self._x, self._y, self._psi = _start_pose(start)
         self._v = self._r = 0.0
         self._t = 0.0
         self._steps = 0
@@ -515,6 +515,20 @@ def _read_only(values) -> np.ndarray:
     out = np.array(values, dtype=float)
     out.setflags(write=False)
     return out
+
+
+def _start_pose(start) -> tuple[float, float, float]:
+    """``(x, y, psi)`` of a ``start_pose`` reset option as floats; ValueError unless it is three
+    finite numbers."""
+    try:
+        pose = tuple(float(v) for v in start)
+    except (TypeError, ValueError):
+        pose = ()
+    if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
+        raise ValueError(
+            f"reset option 'start_pose' must be three finite numbers (x, y, psi), got {start!r}"
+        )
+    return pose
 
 
 def _action_values(action) -> tuple[float, float]:
