@@ -70,6 +70,16 @@ def test_cli_unwritable_output(tmp_path, capsys):
     assert blocker.read_text() == "not a folder"  # nothing already written is lost
 
 
+def test_malformed_hyperparameter_yaml_is_one_line(tmp_path, capsys):
+    config = tmp_path / "bad.yaml"
+    config.write_text("a: [1, 2\n")
+    assert (
+        main(["train", "--algo", "ppo", "--config", str(config), "--out", str(tmp_path / "o")]) == 2
+    )
+    err = _one_line_error(capsys)
+    assert len(err.splitlines()) == 1 and "malformed YAML" in err and "line 2" in err, err
+
+
 def test_bench_output_that_is_a_folder_fails_before_timing(tmp_path, capsys):
     args = ["bench", "--quick", "--repeats", "1", "--sections", "1"]
     assert main([*args, "--out", str(tmp_path)]) == 2

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vision_avoid_env.config import read_yaml
+
 from .wrappers import wrapper_specs
 
 
@@ -38,17 +40,8 @@ _TORCH_NAMES = ("nn", "th.nn", "torch.nn")
 
 def read_hyperparams(path: str | Path, env_id: str) -> dict:
     """The entry for ``env_id`` of an rl-zoo3 hyperparameter file (raw, as written)."""
-    import yaml
-
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ValueError(
-            f"cannot read hyperparameter file '{path}': {exc.strerror or exc}"
-        ) from None
-    except yaml.YAMLError as exc:
-        raise ValueError(f"hyperparameter file '{path}' is not valid YAML: {exc}") from None
+    data = read_yaml(path, "hyperparameter")  # one-line errors for unreadable or malformed files
     if not isinstance(data, dict) or env_id not in data:
         known = ", ".join(map(str, data)) if isinstance(data, dict) else "none"
         raise ValueError(f"hyperparameter file '{path}' has no entry '{env_id}' (entries: {known})")
