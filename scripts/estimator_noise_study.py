@@ -81,6 +81,8 @@ def check_args(args) -> None:
     if not 0.0 <= args.noise < 1.0:
         raise ValueError(f"--noise must lie in [0, 1), got {args.noise}")
     if args.out is not None:
+        if args.out.is_dir():
+            raise ValueError(f"--out '{args.out}' is a directory: name the JSON file to write")
         prepare_out_dir(args.out.parent)
 
 

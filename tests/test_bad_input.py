@@ -103,6 +103,7 @@ SCRIPT_CASES = [
     (["estimator_noise_study.py", "--seeds", "0"], "--seeds"),
     (["estimator_noise_study.py", "--rates", "0"], "--rates"),
     (["estimator_noise_study.py", "--noise", "1.5"], "--noise"),
+    (["estimator_noise_study.py", "--out", "{tmp}"], "is a directory"),
     (["sec4_policies.py", "--episodes", "0"], "episodes"),
     (["train.py", "--algo", "ppo", "--timesteps", "0", "--out", "{tmp}/run"], "timesteps"),
 ]
