@@ -158,6 +158,8 @@ def test_reset_option_errors():
     env = gym.make("VisionAvoid-v0")
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"scenery": 1})
+    with pytest.raises(ValueError, match=r"unknown scenario key\(s\) \['radius'\]"):
+        env.reset(options={"scenario": {**FAR, "radius": [1.0]}})
     for pose in ((0.0, 0.0), (0.0, np.nan, 0.0), (0.0, 0.0, np.inf), "abc", 5):
         with pytest.raises(ValueError, match="'start_pose' must be three finite numbers"):
             env.reset(options={"start_pose": pose})

@@ -200,3 +200,25 @@ def test_batch_tables_repeat_the_scalar_operations_exactly():
             reference = paths[i].preview(x[i], y[i], psi[i], want[0], distances)
             np.testing.assert_allclose(preview[i], reference.reshape(-1), atol=1e-12)
         s = got[0]
+
+
+@pytest.mark.parametrize(
+    "waypoints",
+    [
+        [(0, 0, 0), (np.nan, 0, 0)],
+        [(0, 0, 0), (10, 0, math.inf)],
+        [("a", 0, 0), (10, 0, 0)],
+        [(0, 0), (10, 0, 0)],
+        [(0, 0, 0, 0, 0), (10, 0, 0)],
+        [Waypoint(0, 0, 0), Waypoint(10, float("nan"), 0)],
+    ],
+)
+def test_bad_waypoints_are_one_line_errors(waypoints):
+    with pytest.raises(ValueError, match=r"a waypoint is \(x, y, psi\[, kappa\]\) of finite"):
+        Path.from_waypoints(waypoints)
+
+
+@pytest.mark.parametrize("ds", [0.0, -0.02, math.nan, math.inf])
+def test_bad_table_spacing_is_a_one_line_error(ds):
+    with pytest.raises(ValueError, match="ds must be positive and finite"):
+        Path.from_waypoints([(0, 0, 0), (10, 0, 0)], ds=ds)

@@ -14,7 +14,7 @@ from gymnasium import spaces
 from .camera import Camera
 from .config import EnvConfig, make_config
 from .dropout import make_dropout
-from .paths import Path, PathTable, Waypoint
+from .paths import Path, PathTable
 from .scenarios import Scenario, paper_scenario, procedural_scenario
 from .unicycle import arc_step, wrap_angle
 
@@ -341,10 +341,14 @@ class VisionAvoidEnv(gym.Env):
         if isinstance(spec, Scenario):
             return spec
         if isinstance(spec, Mapping):
-            missing = {"waypoints", "centres", "radii"} - set(spec)
-            if missing:
-                raise ValueError(f"scenario mapping lacks {sorted(missing)}")
-            path = Path.from_waypoints([Waypoint(*w) for w in spec["waypoints"]])
+            keys = {"waypoints", "centres", "radii"}
+            if keys - set(spec):
+                raise ValueError(f"scenario mapping lacks {sorted(keys - set(spec))}")
+            if set(spec) - keys:
+                raise ValueError(
+                    f"unknown scenario key(s) {sorted(set(spec) - keys)}; known: {sorted(keys)}"
+                )
+            path = Path.from_waypoints(spec["waypoints"])
             radii = np.asarray(spec["radii"], dtype=float)
             oversize = tuple(int(i) for i in np.flatnonzero(radii > cfg.task.l_max))
             return Scenario(

@@ -54,6 +54,19 @@ class Projection:
     heading: float
 
 
+def _as_waypoint(w) -> Waypoint:
+    """``w`` (a :class:`Waypoint` or ``(x, y, psi[, kappa])``) as a Waypoint of finite floats;
+    a one-line ValueError for anything else."""
+    fields = (w.x, w.y, w.psi, w.kappa) if isinstance(w, Waypoint) else w
+    try:
+        values = [float(v) for v in fields]
+    except (TypeError, ValueError):
+        values = []
+    if len(values) not in (3, 4) or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"a waypoint is (x, y, psi[, kappa]) of finite numbers, got {w!r}")
+    return w if isinstance(w, Waypoint) else Waypoint(*values)
+
+
 def quintic_segment(start: Waypoint, end: Waypoint) -> np.ndarray:
     """Coefficients (2, 6) of a G2 quintic Hermite segment from ``start`` to ``end``.
 
@@ -190,7 +203,9 @@ class Path:
         are those of the curve at the point. With ``length`` (m) only the table's first ``length``
         metres are kept (rounded to the grid), and only they are evaluated.
         """
-        wps = [w if isinstance(w, Waypoint) else Waypoint(*w) for w in waypoints]
+        if not (ds > 0.0 and math.isfinite(ds)):
+            raise ValueError(f"path spacing ds must be positive and finite, got {ds}")
+        wps = [_as_waypoint(w) for w in waypoints]
         if len(wps) < 2:
             raise ValueError("a path needs at least two waypoints")
         pairs = list(zip(wps[:-1], wps[1:], strict=True))

@@ -112,9 +112,7 @@ def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -
     headings = [directions[0]]
     headings += [0.5 * (a + b) for a, b in zip(directions[:-1], directions[1:], strict=True)]
     headings.append(directions[-1])
-    return Path.from_waypoints(
-        [Waypoint(*pose) for pose in zip(xs, ys, headings, strict=True)], length=length
-    )
+    return Path.from_waypoints(list(zip(xs, ys, headings, strict=True)), length=length)
 
 
 def procedural_scenario(
