@@ -3,7 +3,9 @@
 python scripts/benchmark_speed.py [--quick] [--repeats 3] [--sections 1 2 3 4 5] [--out bench.json]
 """
 
-from baselines.bench_cmd import main
+import sys
+
+from baselines.cli import main
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main(["bench", *sys.argv[1:]]))  # bad input ends with one line, as with vision-avoid

@@ -105,6 +105,7 @@ SCRIPT_CASES = [
     (["estimator_noise_study.py", "--noise", "1.5"], "--noise"),
     (["estimator_noise_study.py", "--out", "{tmp}"], "is a directory"),
     (["sec4_policies.py", "--episodes", "0"], "episodes"),
+    (["benchmark_speed.py", "--out", "{tmp}"], "is a directory"),
     (["train.py", "--algo", "ppo", "--timesteps", "0", "--out", "{tmp}/run"], "timesteps"),
 ]
 
