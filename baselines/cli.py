@@ -13,6 +13,8 @@ import sys
 
 from vision_avoid_env.config import ConfigError
 
+from . import rl_extra_hint
+
 #: Subcommand -> (module, one-line help).
 COMMANDS = {
     "reproduce": ("baselines.reproduce", "run the paper's Sec. IV scenario and draw Fig. 3"),
@@ -44,11 +46,18 @@ BAD_INPUT = (
 
 def run_reporting_errors(prog: str, call) -> int:
     """``call()``'s exit code; bad input (:data:`BAD_INPUT`) ends with one line ``prog: error:
-    ...`` on stderr and 2, an interrupt with 130. The scripts in ``scripts/`` run through it too."""
+    ...`` on stderr and 2, an interrupt with 130, a missing module of the ``rl`` extra with the
+    line that installs it. The scripts in ``scripts/`` run through it too."""
     try:
         return int(call() or 0)
     except BAD_INPUT as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as exc:
+        hint = rl_extra_hint(exc)
+        if hint is None:
+            raise
+        print(f"{prog}: error: {hint}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)

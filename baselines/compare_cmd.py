@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from . import plots
+from . import plots, rl_extra_installed
 from .cli import UsageError
 from .episode import check_policy
 from .evaluate_cmd import check_counts
@@ -51,13 +51,15 @@ _METRICS = (
 
 
 def default_policies() -> list[str]:
-    """Every registered policy, the learned ones only where their model is shipped."""
+    """Every registered policy, the learned ones only where their model is shipped and the ``rl``
+    extra (torch, SB3) is installed."""
     from .learned.loading import MODELS_DIR
 
+    learned = rl_extra_installed()
     return [
         name
         for name in available_policies()
-        if name not in LEARNED_POLICIES or (MODELS_DIR / name / "model.zip").is_file()
+        if name not in LEARNED_POLICIES or (learned and (MODELS_DIR / name / "model.zip").is_file())
     ]
 
 
@@ -66,7 +68,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--policies",
         default=None,
-        help="comma-separated policy names (default: every registered one, learned ones if shipped)",
+        help=(
+            "comma-separated policy names (default: every registered one; learned ones if "
+            "shipped and the rl extra is installed)"
+        ),
     )
     parser.add_argument(
         "--suites",

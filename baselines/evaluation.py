@@ -36,6 +36,7 @@ import numpy as np
 
 from vision_avoid_env.config import make_config
 
+from . import rl_extra_hint
 from .episode import EpisodeResult, check_policy, run_episode
 from .io import atomic_write_bytes, prepare_out_dir, write_csv, write_json, write_npz
 from .stats import bootstrap_interval, wilson_interval
@@ -113,6 +114,11 @@ def run_task(task: EpisodeTask) -> EpisodeResult:
         )
     except ValueError as exc:  # bad input (e.g. a corrupt model file): one line, no traceback
         raise ValueError(f"{where}: {exc}") from None
+    except ModuleNotFoundError as exc:  # a learned agent without the rl extra: say how to get it
+        hint = rl_extra_hint(exc)
+        if hint is None:
+            raise RuntimeError(f"{where} failed: {type(exc).__name__}: {exc}") from exc
+        raise ValueError(f"{where}: {hint}") from None
     except Exception as exc:
         raise RuntimeError(f"{where} failed: {type(exc).__name__}: {exc}") from exc
     result.metrics["episode"] = task.episode

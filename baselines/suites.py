@@ -20,6 +20,8 @@ from typing import Any
 
 from vision_avoid_env.config import ConfigError, EnvConfig, make_config, read_yaml
 
+from . import CONFIGS
+
 #: Scenario seeds below this are reserved for training (the learned agents).
 TRAINING_SEED_LIMIT = 1_000_000
 #: Lowest seed of any evaluation suite.
@@ -27,7 +29,7 @@ SUITE_SEED_BASE = 10_000_000
 #: Seeds per suite (the largest ``--seed S`` plus episode count).
 SEED_BLOCK = 1_000_000
 #: The suites file shipped with the project.
-DEFAULT_SUITES_FILE = FilePath(__file__).resolve().parents[1] / "configs" / "suites.yaml"
+DEFAULT_SUITES_FILE = CONFIGS / "suites.yaml"
 
 _REQUIRED = ("description", "episodes", "seed_start")
 _OPTIONAL = ("env", "agent")

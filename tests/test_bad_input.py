@@ -220,3 +220,30 @@ def test_non_finite_actions_raise_and_leave_the_state(action):
     after = VisionAvoidEnv()
     after.set_state(before)
     assert (after._x, after._y, after._t) == (env._x, env._y, env._t)
+
+
+def test_a_missing_rl_extra_module_is_one_line_with_the_install_command(capsys):
+    from baselines.cli import run_reporting_errors
+
+    def needs_sb3():
+        raise ModuleNotFoundError("No module named 'stable_baselines3'", name="stable_baselines3")
+
+    assert run_reporting_errors("vision-avoid train", needs_sb3) == 2
+    err = _one_line_error(capsys)
+    assert "stable_baselines3" in err and "pip install 'vision-avoid-env[rl]'" in err
+
+    def needs_other():
+        raise ModuleNotFoundError("No module named 'nope'", name="nope")
+
+    with pytest.raises(ModuleNotFoundError):  # not the extra's: a real bug, not bad input
+        run_reporting_errors("vision-avoid train", needs_other)
+
+
+def test_compare_leaves_learned_agents_out_without_the_rl_extra(monkeypatch):
+    from baselines import compare_cmd
+
+    with_rl = compare_cmd.default_policies()
+    monkeypatch.setattr(compare_cmd, "rl_extra_installed", lambda: False)
+    without = compare_cmd.default_policies()
+    assert set(with_rl) - set(without) == {"ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"}
+    assert "reference" in without and "ekf" in without

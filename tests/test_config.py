@@ -2,10 +2,11 @@
 
 import pytest
 
+import baselines
 import vision_avoid_env
 from vision_avoid_env.config import ConfigError, EnvConfig, describe, load_config, make_config
 
-CONFIGS = vision_avoid_env.__file__.rsplit("/", 2)[0] + "/configs/env"
+CONFIGS = str(baselines.CONFIGS / "env")
 
 
 def test_defaults_are_the_paper_settings():

@@ -1,6 +1,8 @@
 """Suites: the shipped file validates, seed blocks are disjoint from training and each other, bad
 entries give one-line errors naming the key."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -160,3 +162,33 @@ def test_suite_object_builds_configs():
     assert s.env_config().task.l_max == 2.0
     assert s.agent_config().task.l_max == 3.0
     assert s.agent_config().camera.fov_deg == 90.0
+
+
+def test_the_wheel_carries_the_configs_and_models(tmp_path):
+    """``pip install .`` (a wheel, not the editable checkout) must find suites, hyperparameters
+    and shipped models: the wheel holds configs/ as baselines/configs. Built from a copy of the
+    sources, so that no earlier build/ folder can supply a file."""
+    import shutil
+    import subprocess
+    import sys
+    import zipfile
+
+    root = Path(__file__).resolve().parents[1]
+    source = tmp_path / "src"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(root / name, source / name)
+    for name in ("configs", "vision_avoid_env", "baselines"):
+        shutil.copytree(root / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q"]
+        + ["-w", str(tmp_path), str(source)],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = tmp_path.glob("*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for path in sorted(root.glob("configs/**/*.yaml")):
+        assert f"baselines/{path.relative_to(root).as_posix()}" in names
+    for model in ("ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"):
+        assert f"baselines/models/{model}/model.zip" in names

@@ -53,6 +53,7 @@ import numpy as np
 
 import vision_avoid_env  # noqa: F401  (registers the env ids in every process)
 
+from .. import CONFIGS
 from ..io import write_json
 from ..suites import TRAINING_SEED_LIMIT
 from .hyperparams import (  # noqa: F401  (re-exported: the training API reads hyperparameters)
@@ -78,7 +79,7 @@ RL_ZOO_ALGOS = {"ppo": "ppo", "sac": "sac", "td3": "td3", "recurrent-ppo": "ppo_
 #: Vectorisation of the training envs.
 VEC_ENVS = ("dummy", "subproc", "batched")
 #: The hyperparameter files shipped with the project.
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "train"
+CONFIG_DIR = CONFIGS / "train"
 #: First env seed of the validation episodes (between the training block and the suites' blocks).
 VALIDATION_SEED = 5_000_000
 #: ``run.json`` layout version.
