@@ -108,6 +108,16 @@ def test_corrupt_files_give_one_line_errors(tmp_path, run_dir):
     _one_line_error(lambda: load_learned_policy(stats, config), "cannot read")
 
 
+def test_a_model_of_another_algorithm_than_its_record_is_refused(tmp_path):
+    """A shipped SAC model under PPO's run.json (a mixed-up folder): SB3 raises a TypeError."""
+    mixed = tmp_path / "mixed"
+    shutil.copytree(MODELS_DIR / "sac", mixed)
+    shutil.copy(MODELS_DIR / "ppo" / "run.json", mixed / "run.json")
+    _one_line_error(
+        lambda: load_learned_policy(mixed, make_config()), "cannot load model .* as ppo"
+    )
+
+
 def test_a_model_for_another_env_or_observation_layout_is_refused(tmp_path, run_dir):
     other = tmp_path / "other"
     shutil.copytree(run_dir, other, ignore=shutil.ignore_patterns("checkpoints", "tb", "best"))

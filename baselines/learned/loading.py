@@ -146,10 +146,11 @@ def _load(model_file: str, run_file: str, stats_file: str, versions: tuple):
         EOFError,
         pickle.UnpicklingError,
         RuntimeError,
+        TypeError,  # e.g. the model of another algorithm than run.json's
     ) as exc:
         message = " ".join(str(exc).split()) or type(exc).__name__
         raise ValueError(
-            f"cannot load model '{model_file}' ({type(exc).__name__}: {message})"
+            f"cannot load model '{model_file}' as {run['algo']} ({type(exc).__name__}: {message})"
         ) from None
     from gymnasium import spaces
 
