@@ -13,7 +13,7 @@ import sys
 
 from vision_avoid_env.config import ConfigError
 
-from . import rl_extra_hint
+from .extras import rl_extra_hint
 
 #: Subcommand -> (module, one-line help).
 COMMANDS = {

@@ -22,11 +22,12 @@ import math
 
 import numpy as np
 
-from . import plots, rl_extra_installed
+from . import plots
 from .cli import UsageError
 from .episode import check_policy
 from .evaluate_cmd import check_counts
 from .evaluation import EpisodeCache, evaluate_grid, write_evaluation
+from .extras import rl_extra_installed
 from .io import atomic_write_text, prepare_out_dir, write_csv, write_json, write_png
 from .policy import available_policies
 from .suites import check_seed_range, get_suite, load_suites

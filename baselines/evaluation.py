@@ -36,8 +36,8 @@ import numpy as np
 
 from vision_avoid_env.config import make_config
 
-from . import rl_extra_hint
 from .episode import EpisodeResult, check_policy, run_episode
+from .extras import rl_extra_hint
 from .io import atomic_write_bytes, prepare_out_dir, write_csv, write_json, write_npz
 from .stats import bootstrap_interval, wilson_interval
 from .suites import Suite, check_seed_range
