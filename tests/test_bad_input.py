@@ -110,15 +110,16 @@ SCRIPT_CASES = [
 ]
 
 
+def _run_script(script: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(SCRIPTS / script), *args], capture_output=True, text=True, timeout=120
+    )
+
+
 @pytest.mark.parametrize("args, message", SCRIPT_CASES)
 def test_scripts_bad_values_exit_2_with_one_line(args, message, tmp_path):
     script, *rest = args
-    done = subprocess.run(
-        [sys.executable, str(SCRIPTS / script), *(a.format(tmp=tmp_path) for a in rest)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    done = _run_script(script, *(a.format(tmp=tmp_path) for a in rest))
     err = done.stderr.strip()
     assert done.returncode == 2 and "Traceback" not in err, err
     assert len(err.splitlines()) == 1 and message in err, err
@@ -128,13 +129,7 @@ def test_scripts_bad_values_exit_2_with_one_line(args, message, tmp_path):
 def test_script_unwritable_output_fails_before_the_study(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
-    script = SCRIPTS / "estimator_noise_study.py"
-    done = subprocess.run(
-        [sys.executable, str(script), "--out", str(blocker / "study.json")],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    done = _run_script("estimator_noise_study.py", "--out", str(blocker / "study.json"))
     assert done.returncode == 2 and "is not a directory" in done.stderr
     assert done.stdout == "" and blocker.read_text() == "not a folder"
 
