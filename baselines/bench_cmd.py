@@ -53,7 +53,7 @@ import vision_avoid_env  # noqa: F401  (registers the ids)
 
 from .bench_rates import interleaved_rates, paired_ratio, single_env_run
 from .bench_reference import _print_reference, reference_agent
-from .io import prepare_out_dir, write_json
+from .io import prepare_out_file, write_json
 
 #: Vector env sizes of section 2, and those up to which it also times ``SyncVectorEnv``.
 VECTOR_SIZES = (1, 8, 64, 1024)
@@ -432,9 +432,7 @@ def benchmark(args) -> dict:
     if args.repeats < 1:
         raise ValueError("--repeats must be positive")
     if args.out is not None:  # before minutes of timing, not after
-        if args.out.is_dir():
-            raise ValueError(f"--out '{args.out}' is a directory: name the JSON file to write")
-        prepare_out_dir(args.out.parent)
+        prepare_out_file(args.out)
     result = {
         "repeats": args.repeats,
         "quick": args.quick,

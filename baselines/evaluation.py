@@ -114,12 +114,10 @@ def run_task(task: EpisodeTask) -> EpisodeResult:
         )
     except ValueError as exc:  # bad input (e.g. a corrupt model file): one line, no traceback
         raise ValueError(f"{where}: {exc}") from None
-    except ModuleNotFoundError as exc:  # a learned agent without the rl extra: say how to get it
-        hint = rl_extra_hint(exc)
-        if hint is None:
-            raise RuntimeError(f"{where} failed: {type(exc).__name__}: {exc}") from exc
-        raise ValueError(f"{where}: {hint}") from None
     except Exception as exc:
+        hint = rl_extra_hint(exc)  # a learned agent without the rl extra: say how to get it
+        if hint is not None:
+            raise ValueError(f"{where}: {hint}") from None
         raise RuntimeError(f"{where} failed: {type(exc).__name__}: {exc}") from exc
     result.metrics["episode"] = task.episode
     return result

@@ -5,8 +5,11 @@ the one-line message for a command that needs it when it is not."""
 RL_EXTRA = ("torch", "stable_baselines3", "sb3_contrib", "tensorboard", "tqdm", "rich")
 
 
-def rl_extra_hint(exc: ModuleNotFoundError) -> str | None:
-    """The one-line message for a missing module of the ``rl`` extra; None for any other module."""
+def rl_extra_hint(exc: BaseException) -> str | None:
+    """The one-line message when ``exc`` is a missing module of the ``rl`` extra; None for any
+    other exception (another module included)."""
+    if not isinstance(exc, ModuleNotFoundError):
+        return None
     missing = (exc.name or "").split(".")[0]
     if missing not in RL_EXTRA:
         return None

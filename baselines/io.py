@@ -104,6 +104,16 @@ def write_png(path: str | os.PathLike, figure, dpi: int = 120) -> Path:
     return atomic_write_bytes(path, buf.getvalue())
 
 
+def prepare_out_file(path: str | os.PathLike) -> Path:
+    """Check, before any work, that the file ``path`` can be written: not a folder, its folder
+    created and writable (:func:`prepare_out_dir`); ValueError naming the problem otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"output file '{path}' is a directory: name the file to write")
+    prepare_out_dir(path.parent)
+    return path
+
+
 def prepare_out_dir(path: str | os.PathLike) -> Path:
     """Create the output folder ``path`` (and parents) and check it is writable.
 

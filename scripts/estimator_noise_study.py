@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from baselines.cli import run_reporting_errors
-from baselines.io import prepare_out_dir, write_json
+from baselines.io import prepare_out_file, write_json
 from baselines.reference.estimator import PAPER_GAINS, EstimatorGains, FastEstimatorBank
 from vision_avoid_env.camera import apply_noise, true_angles
 from vision_avoid_env.dropout import PeriodicDropout
@@ -81,9 +81,7 @@ def check_args(args) -> None:
     if not 0.0 <= args.noise < 1.0:
         raise ValueError(f"--noise must lie in [0, 1), got {args.noise}")
     if args.out is not None:
-        if args.out.is_dir():
-            raise ValueError(f"--out '{args.out}' is a directory: name the JSON file to write")
-        prepare_out_dir(args.out.parent)
+        prepare_out_file(args.out)
 
 
 def make_streams(args, rate: float, rng: np.random.Generator):

@@ -192,3 +192,7 @@ def test_the_wheel_carries_the_configs_and_models(tmp_path):
         assert f"baselines/{path.relative_to(root).as_posix()}" in names
     for model in ("ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"):
         assert f"baselines/models/{model}/model.zip" in names
+    # pyproject lists the packages by hand (for the configs mapping): a new one must be added there.
+    for init in sorted(root.glob("*/**/__init__.py")):
+        if init.parts[len(root.parts)] in ("vision_avoid_env", "baselines"):
+            assert init.relative_to(root).as_posix() in names
