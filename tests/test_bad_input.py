@@ -32,6 +32,7 @@ CLI_CASES = [
     (["reproduce", "--dt", "0"], "dt"),
     (["reproduce", "--dt", "-0.01"], "dt"),
     (["reproduce", "--seed", "-5"], "--seed"),
+    (["reproduce", "--seeds", "0"], "--seeds"),
     (["estimators", "--seeds", "0"], "seeds"),
     (["reproduce", "--dt", "1e-320"], "'dt' = 1e-320 is out of range"),  # was an OverflowError
     (["reproduce", "--dt", "1e-5"], "'dt' = 1e-05 is out of range"),  # ran for minutes, silent

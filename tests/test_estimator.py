@@ -422,3 +422,57 @@ def test_camera_20hz_preset_beats_paper_gains_under_noise():
             errs.append(np.abs(out["l_hat"][window] - 1.0))
         errors[name] = float(np.median(np.concatenate(errs)))
     assert errors["tuned"] < 0.5 * errors["paper"], errors
+
+
+def test_projection_binds_on_a_noisy_stream_at_the_agents_own_bound():
+    """Eq. (22)'s projection at the real ``omega_max = mu_omega`` (4 rad/s), not a shrunken ball:
+    5% angle noise at 20 Hz with the paper's gains drives the unprojected ``|omega_hat|`` to twice
+    the bound; the agent's single-track estimator keeps it in the ball every frame and reaches it."""
+    dt, noise = 0.05, 0.05
+    _, alpha, beta, _, visible, _, _, _ = approach_stream((8.0, 1.0), 1.0, dt, 8.0)
+    rng = np.random.default_rng(0)
+    alpha = alpha * (1.0 + rng.uniform(-noise, noise, alpha.shape))
+    beta = beta + rng.uniform(-noise, noise, beta.shape)
+
+    def norms(gains):
+        track, out = FastEstimator(gains, dt), []
+        for k in np.flatnonzero(visible).tolist():
+            if not track.tracking:
+                track.reset(alpha[k], beta[k])
+            track.step(True, alpha[k], beta[k], 1.0, 0.0)
+            out.append(math.hypot(*track.omega_hat))
+            assert math.isfinite(track.l_hat)
+        return np.array(out)
+
+    bound = PAPER_GAINS.omega_max
+    projected = norms(PAPER_GAINS)
+    free = norms(EstimatorGains(omega_max=1e6))
+    assert free.max() > 1.5 * bound  # the stream drives omega_hat out of the ball
+    assert projected.max() <= bound * (1.0 + 1e-12)
+    assert np.count_nonzero(projected > 0.99 * bound) >= 3  # held at the bound, more than once
+
+
+def test_hold_gain_is_the_steady_ratio_of_a_constant_omega():
+    from baselines.agents.reference.estimator import hold_gain
+
+    dt, omega = 0.05, np.array([0.3, -0.2])
+    track = FastEstimator(PAPER_GAINS, dt)
+    track.reset(1.0, 0.0)
+    for k in range(1, 400):  # x moves at the constant rate omega (phi = 0)
+        track.step(True, 1.0 + omega[0] * k * dt, omega[1] * k * dt, 1.0, 0.0)
+    ratio = np.array(track.omega_e) / omega
+    np.testing.assert_allclose(ratio, hold_gain(PAPER_GAINS, dt), rtol=1e-6)
+    assert hold_gain(PAPER_GAINS, dt) == pytest.approx(0.966, abs=5e-4)
+    assert hold_gain(PAPER_GAINS, 0.001) == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("r", [0.5, 1.0])
+def test_known_input_removes_the_yaw_rate_bias_of_the_hold(r):
+    """Noise-free, paper gains, 20 Hz, turning at r past an obstacle: the plain hold's size error
+    grows with the yaw rate; with the known input and the hold's gain it stays below 1%."""
+    from baselines.studies.estimator_study import _size_errors
+
+    held = np.median(_size_errors(PAPER_GAINS, 0.05, r, False))
+    known = np.median(_size_errors(PAPER_GAINS, 0.05, r, True))
+    assert held > 0.05
+    assert known < 0.01

@@ -75,7 +75,9 @@ def _drive_reference(seed, steps):
     """Drive the env with the reference agent; feed the same stream to the hybrid transform."""
     config = make_config()
     env = VisionAvoidEnv(config)
-    agent = ReferenceAgent(config)
+    # The reference agent with the estimator HybridEstimates runs (the plain hold, size fused
+    # after 0.25 s): the shipped hybrid models were trained on those inputs.
+    agent = ReferenceAgent(config, min_track_age=0.25, known_input=False)
     hybrid = HybridEstimatesTransform(config, env.observation_space)
     obs, info = env.reset(seed=seed)
     agent.reset(obs, info)

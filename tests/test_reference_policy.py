@@ -38,6 +38,10 @@ def test_sec4_no_collision_deviates_and_returns(seed):
     reverts = [e["t"] for e in events if e["kind"] == "revert"]
     deforms = [e["t"] for e in events if e["kind"] == "deform"]
     assert deforms[0] < reverts[0] < [t for t in deforms if t > reverts[0]][0] < reverts[1]
+    # Event-driven re-planning: at most three deformations per obstacle (the Sec. IV obstacles are
+    # passed one after the other: the first revert separates them).
+    per_obstacle = [sum(t < reverts[0] for t in deforms), sum(t > reverts[0] for t in deforms)]
+    assert max(per_obstacle) <= 3, per_obstacle
     # The executed path leaves the original near each obstacle and is back on it at the end.
     offsets = np.array([abs(path.project(x, y).cross_track) for x, y in xs])
     for cx, _ in ((8.0, 1.0), (20.0, 2.5)):

@@ -11,9 +11,14 @@ Q = 2 I, omega_hat(0) = [0.008, 0.008]) and 1% uniform noise with the target los
   agent's fused size) with the true sizes and drop-out intervals shaded, d) ``s(t)``;
 * ``trajectory.npz``: the time series (same fields as ``evaluate --save-trajectories``);
 * ``summary.json``: collision, minimum clearance, seconds inside true danger zones, path-length ratio,
-  final size errors, switch count, wall time, simulated time;
+  final size errors, switch count, deformations and reverts per obstacle
+  (:func:`switches_per_obstacle`), wall time, simulated time;
 
-and prints the summary. ``L2 = 2.5 > L_max = 2`` in the paper's own example: flagged in the summary.
+and prints the summary. With ``--seeds N`` it runs the noise seeds ``seed .. seed + N - 1`` and
+writes ``switching.json`` (:func:`switching_study`): deformations and reverts per obstacle of every
+seed, their median and maximum; the figure and the other files are those of the first seed.
+
+``L2 = 2.5 > L_max = 2`` in the paper's own example: flagged in the summary.
 """
 
 from __future__ import annotations
@@ -48,6 +53,12 @@ def add_arguments(parser) -> None:
         "--dt", type=float, default=0.001, help="time step and camera period, s (default 0.001)"
     )
     parser.add_argument(
+        "--seeds",
+        type=int,
+        default=1,
+        help="number of noise seeds from --seed; above 1 also writes switching.json (default 1)",
+    )
+    parser.add_argument(
         "--gains",
         default="paper",
         choices=tuple(GAINS),
@@ -63,13 +74,22 @@ def reproduce(
     gains: str = "paper",
 ) -> dict:
     """Run the Sec. IV episode and write ``fig3.png``, ``trajectory.npz`` and ``summary.json``."""
+    out = prepare_out_dir(out)
+    summary, traj = sec4_episode(seed, danger_radius, dt, gains)
+    write_npz(out / "trajectory.npz", traj)
+    write_png(out / "fig3.png", figure3(traj, summary))
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def sec4_episode(seed: int, danger_radius: str, dt: float, gains: str) -> tuple[dict, dict]:
+    """The Sec. IV episode of the reference agent: its summary (module docstring) and trajectory."""
     from ..harness.episode import run_episode
 
     if not dt > 0:
         raise UsageError(f"--dt must be positive, got {dt}")
     if seed < 0:
         raise UsageError(f"--seed must be a non-negative integer, got {seed}")
-    out = prepare_out_dir(out)
     config = make_config(dt=dt, scenario={"kind": "paper"})
     t0 = time.perf_counter()
     result = run_episode(
@@ -84,6 +104,7 @@ def reproduce(
     row = result.metrics
     sizes_final = _final_sizes(traj)
     kinds = [str(k) for k in traj.get("switch_kinds", [])]
+    per_obstacle = switches_per_obstacle(traj)
     summary = {
         "scenario": "paper-sec4",
         "seed": seed,
@@ -102,6 +123,8 @@ def reproduce(
         "deformations": kinds.count("deform"),
         "reverts": kinds.count("revert"),
         "deformation_failures": kinds.count("deform_failed"),
+        "deformations_per_obstacle": per_obstacle["deform"],
+        "reverts_per_obstacle": per_obstacle["revert"],
         "switch_times": {
             k: [float(t) for t, kk in zip(traj["switch_times"], kinds) if kk == k]
             for k in set(kinds)
@@ -112,10 +135,60 @@ def reproduce(
         "simulated_time_s": row["sim_time"],
         "realtime_factor": row["sim_time"] / wall,
     }
-    write_npz(out / "trajectory.npz", traj)
-    write_png(out / "fig3.png", figure3(traj, summary))
-    write_json(out / "summary.json", summary)
-    return summary
+    return summary, traj
+
+
+def switches_per_obstacle(traj) -> dict:
+    """Deformations and reverts per obstacle: ``{"deform": [n_1, ...], "revert": [...]}``.
+
+    Each switch is attributed to the obstacle whose true centre is nearest the robot at the switch
+    (the scenario's obstacles are met one at a time: a deformation is made while approaching its
+    obstacle, a revert when leaving it behind); a failed deformation is not a switch.
+    """
+    out = {kind: [0] * traj["radii"].size for kind in ("deform", "revert")}
+    times, centres = traj["t"], traj["centres"]
+    for ts, kind in zip(traj.get("switch_times", []), traj.get("switch_kinds", [])):
+        if str(kind) in out and centres.size:
+            x, y = traj["pose"][int(np.searchsorted(times, ts - 1e-9)), :2]
+            out[str(kind)][int(np.argmin(np.hypot(centres[:, 0] - x, centres[:, 1] - y)))] += 1
+    return out
+
+
+def switching_study(out: FilePath, first: int, n: int, **kwargs) -> dict:
+    """Deformations and reverts per obstacle over the noise seeds ``first .. first + n - 1``.
+
+    Writes :func:`reproduce`'s files for the first seed and ``switching.json``: per seed
+    the outcome and the per-obstacle counts, and over all seeds and obstacles the median and
+    maximum deformations and the minimum reverts per obstacle.
+    """
+    rows = []
+    for seed in range(first, first + n):
+        if seed == first:
+            summary = reproduce(out, seed, **kwargs)
+        else:
+            summary = sec4_episode(seed, **kwargs)[0]
+        rows.append(
+            {
+                "seed": seed,
+                "outcome": summary["outcome"],
+                "min_clearance": summary["min_clearance"],
+                "deformations": summary["deformations_per_obstacle"],
+                "reverts": summary["reverts_per_obstacle"],
+            }
+        )
+    deform = [d for row in rows for d in row["deformations"]]
+    revert = [r for row in rows for r in row["reverts"]]
+    study = {
+        "seeds": [first, first + n - 1],
+        **{k: kwargs[k] for k in sorted(kwargs)},
+        "median_deformations_per_obstacle": float(np.median(deform)),
+        "max_deformations_per_obstacle": int(max(deform)),
+        "min_reverts_per_obstacle": int(min(revert)),
+        "collisions": sum(row["outcome"] == "collision" for row in rows),
+        "runs": rows,
+    }
+    write_json(out / "switching.json", study)
+    return study
 
 
 def _final_sizes(traj) -> np.ndarray:
@@ -226,6 +299,12 @@ def figure3(traj, summary):
 
 
 def run(args) -> int:
-    summary = reproduce(args.out, args.seed, args.danger_radius, args.dt, args.gains)
-    print(json.dumps(summary, indent=2))
+    if args.seeds < 1:
+        raise UsageError(f"--seeds must be a positive integer, got {args.seeds}")
+    kwargs = {"danger_radius": args.danger_radius, "dt": args.dt, "gains": args.gains}
+    if args.seeds == 1:
+        print(json.dumps(reproduce(args.out, args.seed, **kwargs), indent=2))
+    else:
+        study = switching_study(args.out, args.seed, args.seeds, **kwargs)
+        print(json.dumps({k: v for k, v in study.items() if k != "runs"}, indent=2))
     return 0

@@ -415,3 +415,98 @@ def units(study: Study) -> int:
     """Progress units of a run: one per approach and seed chunk of each condition and the sweep."""
     per_condition = len(APPROACHES) * len(chunk_sizes(study.seeds))
     return per_condition * (len(study.noise_levels) * len(study.dropouts) + 1)
+
+
+# ---------------------------------------------------------------------------------- discretisation
+#: Yaw rates (rad/s), gains and frame periods (s) of the discretisation table.
+DISCRETISATION_YAW_RATES = (0.0, 0.25, 0.5, 1.0)
+DISCRETISATION_GAINS = {"paper": PAPER_GAINS, "camera-20hz": CAMERA_20HZ_GAINS}
+DISCRETISATION_PERIODS = (0.05, 0.02, 0.01)
+#: Step (s) of the continuous-time reference: the estimator fed the exact geometry every 0.1 ms.
+CONTINUOUS_DT = 1e-4
+#: The obstacle of the discretisation streams: radius (m), start range (m) and bearing (rad) from
+#: the robot, on the inner side of the turn; the stream lasts :data:`DISCRETISATION_SECONDS`.
+DISCRETISATION_OBSTACLE = (1.0, 4.5, 0.35)
+DISCRETISATION_SECONDS = 3.0
+
+
+def _size_errors(gains: EstimatorGains, dt: float, r: float, known_input: bool) -> np.ndarray:
+    """Relative errors of Eq. (25)'s ``L_hat`` per frame after :data:`SETTLE` s, noise-free, robot
+    at :data:`SPEED` and yaw rate ``r`` (the estimator told that ``r``), frame period ``dt``."""
+    from ..agents.reference.estimator import FastEstimator
+
+    radius, z0, bearing = DISCRETISATION_OBSTACLE
+    centre = np.array([[z0 * math.cos(bearing), z0 * math.sin(bearing)]])
+    frames = int(round(DISCRETISATION_SECONDS / dt))
+    pose = approach_poses(r, dt, frames)
+    track = FastEstimator(gains, dt, known_input)
+    errors = []
+    for k in range(frames):
+        alpha, beta, _ = true_angles(*pose[k], centre, np.array([radius]))
+        if k == 0:
+            track.reset(float(alpha[0]), float(beta[0]))
+        track.step(True, float(alpha[0]), float(beta[0]), SPEED, r)
+        if (k + 1) * dt >= SETTLE:
+            errors.append(abs(track.l_hat - radius) / radius)
+    return np.array(errors)
+
+
+def discretisation_table() -> dict:
+    """Median relative size error (Eq. 25, noise-free) of the per-frame exact zero-order hold
+    (``held``), the hold with the known yaw-rate input and the hold's gain (``known-input``,
+    :class:`~baselines.agents.reference.estimator.FastEstimator`'s option) and the continuous-time
+    estimator fed the exact geometry every :data:`CONTINUOUS_DT` s (``continuous``), per yaw rate x
+    gains x frame period. One obstacle (:data:`DISCRETISATION_OBSTACLE`) on the inner side of a
+    constant-rate turn at 1 m/s, errors from :data:`SETTLE` s to :data:`DISCRETISATION_SECONDS`."""
+    rows = []
+    for name, base in DISCRETISATION_GAINS.items():
+        gains = dataclasses.replace(base, l_min=0.5, l_max=2.0)
+        for r in DISCRETISATION_YAW_RATES:
+            continuous = float(np.median(_size_errors(gains, CONTINUOUS_DT, r, False)))
+            for dt in DISCRETISATION_PERIODS:
+                rows.append(
+                    {
+                        "gains": name,
+                        "yaw_rate": r,
+                        "dt": dt,
+                        "held": float(np.median(_size_errors(gains, dt, r, False))),
+                        "known_input": float(np.median(_size_errors(gains, dt, r, True))),
+                        "continuous": continuous,
+                    }
+                )
+    return {
+        "obstacle": dict(zip(("radius", "range", "bearing"), DISCRETISATION_OBSTACLE)),
+        "speed": SPEED,
+        "settle": SETTLE,
+        "seconds": DISCRETISATION_SECONDS,
+        "continuous_dt": CONTINUOUS_DT,
+        "rows": rows,
+    }
+
+
+def sec4_size_errors(dt: float = 0.05) -> list[dict]:
+    """The reference agent's median size error (its fused ``L_hat`` over the tracked frames, the
+    harness's ``size_error``) on the noise-free Sec. IV episode, seed 0, per gains and frame model
+    (``known_input`` on, the agent's default, and off)."""
+    from ..harness.episode import run_episode
+
+    config = make_config(
+        dt=dt,
+        scenario={"kind": "paper"},
+        camera={"noise": {"model": "uniform", "level": 0.0}, "dropout": {"kind": "none"}},
+    )
+    rows = []
+    for gains in DISCRETISATION_GAINS:
+        for known_input in (False, True):
+            kwargs = {"gains": gains, "known_input": known_input}
+            metrics = run_episode("reference", config, 0, agent_kwargs=kwargs).metrics
+            rows.append(
+                {
+                    "gains": gains,
+                    "known_input": known_input,
+                    "dt": dt,
+                    "size_error": metrics["size_error"],
+                    "outcome": metrics["outcome"],
+                }
+            )
+    return rows

@@ -107,8 +107,10 @@ class FrameStackTransform(ObservationTransform):
 class HybridEstimatesTransform(ObservationTransform):
     """Append the fast estimator's per-slot beliefs to the observation (key ``estimates``).
 
-    The estimator runs exactly as in :class:`~baselines.agents.reference.agent.ReferenceAgent`: default
-    (20 Hz camera) gains with the env's priors, ``observe(camera, x, y, psi, v, t)`` on each frame
+    The estimator runs as in :class:`~baselines.agents.reference.agent.ReferenceAgent` with
+    ``known_input=False`` and ``min_track_age=0.25`` (the plain hold and a size fused after 0.25 s,
+    the inputs the shipped hybrid models were trained on): default (20 Hz camera) gains with the
+    env's priors, ``observe(camera, x, y, psi, v, t)`` on each frame
     before the command, ``step(camera, v, r)`` over the coming frame with the yaw rate ``r`` of the
     action actually taken (the env's map ``r = clip(a1, -1, 1) r_max``) and ``f`` at the odometry
     speed. Values are clipped to the space: ``L_hat`` to ``[0, 2 L_max]``, ``z_hat`` to

@@ -67,7 +67,8 @@ class FastEstimatorBeliefs:
     Each slot has a :class:`~baselines.agents.reference.estimator.FastEstimator`, advanced only while the
     slot is bound (its state is meaningless otherwise: a new binding resets it). The camera has a
     handful of slots, one or two of them bound at a time, so the slots are visited one by one in
-    Python floats. The belief-layer interface (:class:`PlannerAgent`) is the per-slot arrays
+    Python floats. ``known_input`` is the estimators' frame model (:class:`FastEstimator`). The
+    belief-layer interface (:class:`PlannerAgent`) is the per-slot arrays
     ``l_hat`` (NaN where unbound), ``z_hat``, ``centre``, ``r_d``, ``has_estimate``,
     ``generation`` and the ``released`` beliefs.
     """
@@ -80,12 +81,14 @@ class FastEstimatorBeliefs:
         margin: float,
         size: str,
         settle: float,
+        known_input: bool = False,
     ):
         if size not in SIZE_ESTIMATES:
             raise ValueError(f"size estimate must be one of {SIZE_ESTIMATES}, got {size!r}")
         self.settings = settings
         self.size = size
         self.settle = settle
+        self.known_input = known_input
         self.gains = gains
         self.danger_radius = danger_radius
         self.margin = margin
@@ -100,7 +103,9 @@ class FastEstimatorBeliefs:
 
     def reset(self) -> None:
         n = self.n
-        self.tracks = [FastEstimator(self.gains, self.settings.dt) for _ in range(n)]
+        self.tracks = [
+            FastEstimator(self.gains, self.settings.dt, self.known_input) for _ in range(n)
+        ]
         self.generation = np.zeros(n, dtype=int)
         self.centre = np.zeros((n, 2))
         self.r_d = np.full(n, math.inf)
@@ -221,7 +226,13 @@ class ReferenceAgent(PlannerAgent):
     gains : an :class:`EstimatorGains`, a name of :data:`GAINS`, or None for :func:`default_gains`.
     criterion : ``"path"`` or ``"literal"`` (see :class:`PlannerSettings`).
     margin : extra radius of the ``estimate`` rule (m).
-    min_track_age : seconds of tracking before a slot's estimate is planned on.
+    known_input : the estimator's frame model
+        (:class:`~baselines.agents.reference.estimator.FastEstimator`): True (default) uses the
+        agent's own yaw-rate command over the frame and corrects the hold; False is the plain
+        zero-order hold (what the ``HybridEstimates`` wrapper of the learned agents feeds).
+    min_track_age : seconds of tracking before a slot's estimate is planned on (0.5 s: a plan on
+        the estimate of the first quarter second, still leaving its initial guess, is remade once
+        the estimate settles; ``vision-avoid reproduce --seeds`` counts the deformations).
     """
 
     def __init__(
@@ -232,9 +243,10 @@ class ReferenceAgent(PlannerAgent):
         gains: EstimatorGains | str | None = None,
         criterion: str = "path",
         margin: float = 0.2,
-        min_track_age: float = 0.25,
+        min_track_age: float = 0.5,
         size: str = "fused",
         follower_gains: FollowerGains | None = None,
+        known_input: bool = True,
     ):
         if isinstance(gains, str):
             if gains not in GAINS:
@@ -242,7 +254,7 @@ class ReferenceAgent(PlannerAgent):
             gains = with_priors(GAINS[gains], settings)
         self.gains = gains or default_gains(settings)
         estimates = FastEstimatorBeliefs(
-            settings, self.gains, danger_radius, margin, size, min_track_age
+            settings, self.gains, danger_radius, margin, size, min_track_age, known_input
         )
         super().__init__(settings, estimates, criterion, min_track_age, follower_gains)
 

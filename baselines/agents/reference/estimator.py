@@ -33,8 +33,11 @@ elements). They agree to rounding.
 
 Held-measurement bias. With the paper's gains at 20 Hz the frame is long compared with the error
 loop (``38.7 rad/s x 0.05 s = 1.9 rad``), and ``omega_e`` sampled at the frame ends settles at
-0.966 of a constant ``omega`` (3.5% low, so ``L_hat`` 3.6% high); at 100 Hz the factor is 0.99994.
-With :data:`CAMERA_20HZ_GAINS` (``Gamma = 500``, loop 10 rad/s) it is 0.998 at 20 Hz.
+0.966 of a constant ``omega`` (3.5% low, so ``L_hat`` 3.6% high; :func:`hold_gain`); at 100 Hz the
+factor is 0.99994. With :data:`CAMERA_20HZ_GAINS` (``Gamma = 500``, loop 10 rad/s) it is 0.998 at
+20 Hz. The hold also treats the known input ``phi = [0, r]`` as if the measurement jumped by
+``r dt`` at each frame start, a bias that grows with the yaw rate; :class:`FastEstimator`'s
+``known_input`` option removes both.
 """
 
 from __future__ import annotations
@@ -235,6 +238,21 @@ def reacquisition_gain(gains: EstimatorGains, dt: float) -> float:
     end = np.linalg.solve(np.eye(3) - e, -e @ jump)  # periodic orbit at frame end
     start = end - jump
     return float(start[0] / (start[1] * dt))
+
+
+@functools.lru_cache(maxsize=32)
+def hold_gain(gains: EstimatorGains, dt: float) -> float:
+    """``omega_e`` at the frame ends over ``omega`` on the held-measurement orbit of a constant
+    ``omega`` (``phi = 0``): the factor by which the zero-order hold biases Eq. (25)'s numerator.
+
+    The periodic orbit is the one of :func:`reacquisition_gain` (``x_tilde`` jumps by ``-omega dt``
+    at each frame start). 0.966 for the paper's gains at 20 Hz, 0.998 for
+    :data:`CAMERA_20HZ_GAINS`, ``-> 1`` as ``dt -> 0``.
+    """
+    e = zoh_transition(gains, dt)[1].T[:3, :3]
+    jump = np.array([dt, 0.0, 0.0])
+    end = np.linalg.solve(np.eye(3) - e, -e @ jump)
+    return float(end[2])
 
 
 class FastEstimatorBank:
@@ -476,19 +494,29 @@ class FastEstimator:
     microseconds, where numpy spends tens on arrays of a few elements. The bank is the form for
     many slots at once (studies); the two agree to rounding (tests/test_estimator.py).
 
+    ``known_input`` (off by default, the bank's discretisation): within a frame the measurement is
+    modelled as held *plus the known input*, ``x(t) = x_k + phi (t - t_k)`` (the robot's own yaw
+    rate ``r`` is its command, known over the frame), so ``phi`` cancels from the error dynamics
+    and only the unknown ``omega`` is held; and Eq. (25) divides ``|omega_e|`` by
+    :func:`hold_gain` (the remaining bias of the hold for a slowly varying ``omega``). Noise-free
+    Sec. IV at 20 Hz it cuts the agent's median size error from 2.9% to 0.1% (default gains) and
+    from 1.6% to 0.01% (paper gains); ``docs/results/discretisation.json`` has the table.
+
     A fresh track has ``x_hat = 0`` and is not tracking; :meth:`reset` starts it on an obstacle.
     Read, do not set: ``tracking`` (``s`` of the last frame), ``age`` (seconds since
     :meth:`reset`), ``theta_hat`` (Eq. 25, held where unusable), ``alpha``, ``beta`` (this frame's
     angles: measured, or the open-loop prediction of Eq. 34 where ``s = 0``).
     """
 
-    def __init__(self, gains: EstimatorGains, dt: float):
+    def __init__(self, gains: EstimatorGains, dt: float, known_input: bool = False):
         self.gains = gains
         self.dt = float(dt)
+        self.known_input = bool(known_input)
         transition = zoh_transition(gains, self.dt)
         self._rows = tuple(transition[s].T[:3].tolist() for s in (0, 1))  # E_0, E_1
         self._kappa_dt = reacquisition_gain(gains, self.dt) * self.dt
         self._inner = gains.omega_max / math.sqrt(1.0 + gains.eps)
+        self._hold = hold_gain(gains, self.dt) if self.known_input else 1.0
         self._start(0.0, 0.0)
         self.tracking = False
         self.alpha = math.pi / 2.0
@@ -514,10 +542,14 @@ class FastEstimator:
         where ``s``; ignored otherwise), as :meth:`FastEstimatorBank.step` for one slot. ``f_norm``
         is ``|f|`` of Eq. (18) at ``(alpha, beta, v)`` if the caller has it (read only where ``s``)."""
         (xa, wa, ea), (xb, wb, eb) = self._axes
+        # With known_input the measurement is held plus the known input over the frame,
+        # x(t) = x_k + phi (t - t_k): phi cancels from the error dynamics (phi_loop = 0) and moves
+        # the measurement the predictor is compared with (drift = phi dt at the frame's end).
+        phi_loop, drift = (0.0, r * self.dt) if (s and self.known_input) else (r, 0.0)
         if s:
             if not self.tracking:  # re-acquisition: x_hat = x + kappa (omega_hat + phi) dt
                 xa = alpha + self._kappa_dt * wa
-                xb = beta + self._kappa_dt * (wb + r)
+                xb = beta + self._kappa_dt * (wb + phi_loop)
             xa, xb = xa - alpha, wrap_angle(xb - beta)  # x_tilde
             self.alpha, self.beta = alpha, beta
         else:  # Eq. (34): the predictor runs open loop on x_hat itself
@@ -526,15 +558,15 @@ class FastEstimator:
             alpha = beta = 0.0
         rows = self._rows[1 if s else 0]
         xa, na, ea = _zoh_axis(rows, xa, wa, ea, 0.0)
-        xb, nb, eb = _zoh_axis(rows, xb, wb, eb, r)
+        xb, nb, eb = _zoh_axis(rows, xb, wb, eb, phi_loop)
         if math.hypot(na, nb) > self._inner:
             na, nb = self._project(wa, wb, na, nb)
-        self._axes = ((xa + alpha, na, ea), (xb + beta, nb, eb))
+        self._axes = ((xa + alpha, na, ea), (xb + beta + drift, nb, eb))
         if s:  # Eq. (25) where |f| is usable (Remark 1); otherwise hold
             if f_norm is None:
                 f_norm = regressor_norm(alpha, beta, v)
             if f_norm > self.gains.f_min:
-                self.theta_hat = max(math.hypot(ea, eb) / f_norm, THETA_FLOOR)
+                self.theta_hat = max(math.hypot(ea, eb) / (self._hold * f_norm), THETA_FLOOR)
         self.tracking = bool(s)
         self.age += self.dt
 

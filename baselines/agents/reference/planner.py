@@ -13,12 +13,22 @@ odometry pose, and returns the speed and yaw rate to command. Per frame:
    (Eqs. 6-12) against all believed obstacles near the robot; the new path rejoins the current one at
    the window's end, so the path stays continuous (Remark 2). A failed deformation is logged and its
    best iterate is used only if it clears the discs better than the current path; retries wait
-   ``retry_interval``. Re-planning happens whenever updated estimates make the current plan violate
-   the criterion again ("estimates changed materially").
+   ``retry_interval``. Where the discs inflated by ``hysteresis`` leave no passage (the deformation
+   fails), the discs themselves are planned on. Re-planning is event-driven with hysteresis
+   (:meth:`Planner.replan_due`): an obstacle the current plan was not made for deforms the path as
+   soon as the criterion fires for it. The deformation clears ``R_d_hat + hysteresis``, so for an
+   obstacle the plan was made for the criterion fires again only once its estimate moved more than
+   ``hysteresis`` towards the path; the plan is then remade no sooner than ``replan_interval`` after
+   the last plan, unless the path enters the disc within ``imminent_distance`` ahead of the robot
+   (a collision is imminent).
 3. Revert. Once every obstacle the current deformation was made for is out of the sensor range (by
    its estimated centre) and the original path ahead is clear of all believed discs, the robot goes
    back to the original path (Sec. IV: "reverts back to the original path when the vehicle is outside
-   the sensor range"). Every switch is logged with its time (Fig. 3b's discontinuities).
+   the sensor range"). The original path is checked against every believed disc over the whole
+   ``lookahead``, so an obstacle in range that the original path would enter (a deformation within
+   the next ``lookahead / v_d`` seconds, 12 s by default) holds the revert: the deformation made for
+   it then starts from the current path, one plan for both obstacles rather than a revert and a
+   new deformation at once. Every switch is logged with its time (Fig. 3b's discontinuities).
 4. Following: the globally convergent virtual-target follower on the current path.
 
 Beliefs of obstacles no longer measured are kept (static obstacles) until they are out of sensor range
@@ -69,11 +79,12 @@ class PlannerSettings:
     criterion : ``"path"`` (planned path, default) or ``"literal"`` (Eqs. 4-5 on the heading ray).
     retry_interval : seconds before a failed deformation is retried.
     hysteresis : a deformation clears ``R_d_hat + hysteresis`` (m), while the criterion fires on
-        ``R_d_hat``: estimate noise of less than that does not trigger a re-plan every frame.
-    replan_interval, urgent_distance : a re-plan for obstacles the current deformation already
-        avoids waits ``replan_interval`` (s) after the last plan unless a violated disc is within
-        ``urgent_distance`` (m) of the robot: estimates keep improving, so a far violation is best
-        re-planned once on a better estimate than on every frame of the refinement.
+        ``R_d_hat``: the plan is remade for an obstacle it was made for only once that obstacle's
+        estimate moved more than this towards the path (the re-planning margin).
+    replan_interval, imminent_distance : such a re-plan waits ``replan_interval`` (s) after the last
+        plan unless the path enters the disc within ``imminent_distance`` (m of arclength) ahead of
+        the robot: estimates keep improving, so a far violation is best re-planned once on a better
+        estimate than on every frame of the refinement.
     speed : desired speed profile v_d (m/s), 1 m/s as in Sec. IV.
     deformation : keyword arguments for :func:`~baselines.agents.reference.deformation.deform_path`.
     """
@@ -82,9 +93,9 @@ class PlannerSettings:
     lookahead: float = 12.0
     criterion: str = "path"
     retry_interval: float = 0.5
-    hysteresis: float = 0.2
+    hysteresis: float = 0.3
     replan_interval: float = 1.0
-    urgent_distance: float = 2.0
+    imminent_distance: float = 1.0
     speed: float = 1.0
     deformation: dict = field(default_factory=lambda: dict(DEFORMATION_DEFAULTS))
 
@@ -183,13 +194,11 @@ class Planner:
         entered = self.violations(x, y, psi, discs)
         if not any(entered) or t < self._retry_at:
             return
+        if not self.replan_due(t, keys, discs, entered):
+            return
         centres, r_d = _disc_arrays(discs)
         violated = np.array(entered)
         dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
-        known = {keys[i] for i in np.flatnonzero(violated)} <= self.deformed_for
-        urgent = np.any(dist[violated] - r_d[violated] < self.settings.urgent_distance)
-        if known and not urgent and t < self._planned_at + self.settings.replan_interval:
-            return
         s_robot = self.follower.s
         window = choose_window(self.path, s_robot, centres[violated], r_d[violated])
         if window is None:
@@ -201,6 +210,12 @@ class Planner:
         result = deform_path(
             self.path, *window, centres[near], inflated, **self.settings.deformation
         )
+        if not result.converged:  # a gap too narrow for the hysteresis: plan on R_d_hat itself
+            bare = deform_path(
+                self.path, *window, centres[near], r_d[near], **self.settings.deformation
+            )
+            if bare.converged:
+                result, inflated = bare, r_d[near]
         self.replan_time += time.perf_counter() - t0
         event = {
             "t": t,
@@ -220,6 +235,24 @@ class Planner:
         if not result.converged:
             self._retry_at = t + self.settings.retry_interval
         self.events.append(event)
+
+    def replan_due(self, t, keys, discs, entered) -> bool:
+        """Whether the violations ``entered`` call for a plan now (module docstring, step 2).
+
+        Yes for an obstacle the current plan was not made for. For one it was made for (the plan
+        cleared ``R_d_hat + hysteresis``, so its estimate moved more than ``hysteresis`` towards
+        the path): once ``replan_interval`` has passed since the last plan, or at once when the
+        path enters the disc within ``imminent_distance`` ahead of the robot.
+        """
+        violated = np.flatnonzero(entered)
+        if any(keys[i] not in self.deformed_for for i in violated.tolist()):
+            return True
+        if t >= self._planned_at + self.settings.replan_interval:
+            return True
+        centres, r_d = _disc_arrays([discs[i] for i in violated.tolist()])
+        s = self.follower.s
+        soon = path_criterion(self.path, s, s + self.settings.imminent_distance, centres, r_d)
+        return bool(soon.any())
 
     def may_revert(self, x, y, beliefs) -> bool:
         """Obstacles of the deformation out of range, and the original path ahead clear."""

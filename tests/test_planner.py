@@ -1,0 +1,91 @@
+"""The planner's event-driven re-planning: hysteresis, minimum interval, imminent collisions, and the
+revert held while an obstacle in range blocks the original path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baselines.agents.reference.follower import FollowerGains
+from baselines.agents.reference.planner import Belief, Planner, PlannerSettings
+from vision_avoid_env.paths import Path, Waypoint
+
+DT = 0.05
+
+
+def straight_planner() -> Planner:
+    planner = Planner(PlannerSettings(sensor_range=6.0), FollowerGains(), 2.0, 1.5)
+    path = Path.from_waypoints([Waypoint(0.0, 0.0, 0.0), Waypoint(30.0, 0.0, 0.0)])
+    planner.reset(path, 0.0, 0.0, 0.0)
+    return planner
+
+
+def belief(cx: float, cy: float, r_d: float = 2.0) -> dict:
+    return {"obstacle": Belief(np.array([cx, cy]), r_d, True, 0.0)}
+
+
+def deforms(planner: Planner) -> list[float]:
+    return [e["t"] for e in planner.events if e["kind"] == "deform"]
+
+
+def test_a_new_obstacle_deforms_at_once_and_estimate_noise_within_the_hysteresis_does_not():
+    planner = straight_planner()
+    planner.command(0.0, 0.0, 0.0, 0.0, 1.0, DT, belief(6.0, 0.3))
+    assert deforms(planner) == [0.0]
+    hysteresis = planner.settings.hysteresis
+    rng = np.random.default_rng(0)
+    for k in range(1, 60):  # the disc moves about by less than the hysteresis, for 3 s
+        wobble = rng.uniform(-0.4, 0.4, 2) * hysteresis
+        planner.command(k * DT, 0.0, 0.0, 0.0, 1.0, DT, belief(6.0 + wobble[0], 0.3 + wobble[1]))
+    assert deforms(planner) == [0.0]
+
+
+def test_a_far_violation_waits_for_the_interval_an_imminent_one_does_not():
+    planner = straight_planner()
+    planner.command(0.0, 0.0, 0.0, 0.0, 1.0, DT, belief(8.0, 0.3))
+    first = planner.path
+    # The estimate moves by 1 m towards the deformed path: the criterion fires, far ahead.
+    moved = belief(8.0, 0.3 + 1.0 * np.sign(first.at(8.0)[1] - 0.3))
+    t = DT
+    while t < planner.settings.replan_interval - 1e-9:
+        planner.command(t, 0.0, 0.0, 0.0, 1.0, DT, moved)
+        assert planner.path is first, t
+        t += DT
+    planner.command(planner.settings.replan_interval, 0.0, 0.0, 0.0, 1.0, DT, moved)
+    assert len(deforms(planner)) == 2
+    # The same obstacle's estimate jumping onto the path just ahead of the robot (a collision is
+    # imminent) is re-planned at once.
+    planner = straight_planner()
+    planner.command(0.0, 0.0, 0.0, 0.0, 1.0, DT, belief(8.0, 0.3))
+    planner.command(DT, 0.0, 0.0, 0.0, 1.0, DT, belief(2.5, 0.0))
+    assert deforms(planner) == pytest.approx([0.0, DT])
+
+
+def test_no_revert_while_an_obstacle_in_range_blocks_the_original_path():
+    planner = straight_planner()
+    planner.command(0.0, 0.0, 0.0, 0.0, 1.0, DT, belief(6.0, 0.3))
+    planner.deformed_for = {"obstacle"}
+    # The deformation's obstacle is behind, out of range; a second one ahead is on the original
+    # path: no revert (one plan for both), and the revert comes once the path ahead is clear.
+    beliefs = {
+        "obstacle": Belief(np.array([6.0, 0.3]), 2.0, False, 0.0),
+        "next": Belief(np.array([22.0, 0.0]), 2.0, True, 0.0),
+    }
+    assert not planner.may_revert(13.0, 0.0, beliefs)
+    assert planner.may_revert(13.0, 0.0, {"obstacle": beliefs["obstacle"]})
+
+
+def test_switches_are_attributed_to_the_nearest_obstacle():
+    from baselines.commands.reproduce import switches_per_obstacle
+
+    t = np.arange(0.0, 10.0, 1.0)
+    traj = {
+        "t": t,
+        "pose": np.stack([t * 3.0, np.zeros_like(t), np.zeros_like(t)], axis=1),
+        "centres": np.array([[8.0, 1.0], [20.0, 2.5]]),
+        "radii": np.array([1.0, 2.5]),
+        "switch_times": np.array([2.0, 2.5, 4.0, 6.0, 9.0]),
+        "switch_kinds": np.array(["deform", "deform_failed", "revert", "deform", "revert"]),
+    }
+    # x = 6 (obstacle 1), 9 (failed: not a switch), 12 (obstacle 1), 18 and 27 (obstacle 2).
+    assert switches_per_obstacle(traj) == {"deform": [1, 1], "revert": [1, 1]}
