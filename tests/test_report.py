@@ -1,0 +1,63 @@
+"""The generated blocks of README.md and docs/REPORT.md equal what scripts/make_report.py renders from
+the results committed under docs/results/ (no hand-pasted numbers in them)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def report():
+    spec = importlib.util.spec_from_file_location(
+        "make_report", ROOT / "scripts" / "make_report.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_generated_block_equals_the_generator_output(report):
+    for path in (report.README, report.REPORT):
+        text = path.read_text()
+        for files, begin, end, _ in report.BLOCKS:
+            assert text.count(begin) == (1 if path in files else 0), (path.name, begin)
+            assert text.count(end) == text.count(begin), (path.name, end)
+        assert report.generated_text(path, text) == text, path.name
+
+
+def test_sec4_and_switching_blocks_render_the_numbers_they_are_given(report):
+    summary = {
+        "dt": 0.001,
+        "gains": "paper",
+        "seed": 3,
+        "outcome": "success",
+        "min_clearance": 0.987,
+        "seconds_in_danger": 1.016,
+        "path_length_ratio": 1.1832,
+        "final_size_estimates": [0.9626, 2.2381],
+        "true_sizes": [1.0, 2.5],
+        "deformations_per_obstacle": [1, 2],
+        "reverts_per_obstacle": [1, 1],
+        "wall_time_s": 28.54,
+        "simulated_time_s": 38.857,
+    }
+    text = report.sec4_block(summary)
+    begin, end = report.markers("sec4 run")
+    assert text.startswith(begin) and text.endswith(end)
+    for piece in ("1 ms", "seed 3", "0.99 m", "1.02 s", "1.183", "0.96, 2.24 m", "1, 2.5 m"):
+        assert piece in text, piece
+    assert "deformations per obstacle 1, 2, reverts per obstacle 1, 1" in text.replace(";", ",")
+    study = {
+        "seeds": [0, 19],
+        "median_deformations_per_obstacle": 1.5,
+        "max_deformations_per_obstacle": 3,
+        "min_reverts_per_obstacle": 1,
+        "collisions": 0,
+    }
+    table = report.switching_block({"1 ms": study})
+    assert "| 1 ms | 20 | 1.5 / 3 | 1 | 0 |" in table
