@@ -18,7 +18,8 @@ Estimators, driven exactly as the agents drive them (their belief layers, one sl
 
 - ``fast-paper``: the fast estimator (Eqs. 20-27, 33-35) with the paper's gains, Eq. (25) per frame;
 - ``fast-20hz``: the same with the 20 Hz preset ``CAMERA_20HZ_GAINS``;
-- ``fast-fused``: the reference agent's size, Eq. (25) fused over the track (20 Hz gains);
+- ``fast-fused``: the reference agent's belief layer: Eq. (25) fused over the track, 20 Hz gains,
+  the known-input frame model (``FastEstimator(known_input=True)``);
 - ``ekf``: :class:`baselines.agents.ekf.EkfBeliefs`, told the noise level of each condition.
 
 Metrics, pooled over approaches, sizes, gaps and seeds: ``converged`` (fraction of passes whose
@@ -46,7 +47,12 @@ from vision_avoid_env.dropout import make_dropout
 from vision_avoid_env.unicycle import arc_step
 
 from ..agents.ekf import EkfBeliefs, EkfParams
-from ..agents.reference.agent import FastEstimatorBeliefs, with_priors
+from ..agents.reference.agent import (
+    KNOWN_INPUT,
+    MIN_TRACK_AGE,
+    FastEstimatorBeliefs,
+    with_priors,
+)
 from ..agents.reference.estimator import CAMERA_20HZ_GAINS, PAPER_GAINS, EstimatorGains
 from ..agents.settings import AgentSettings
 
@@ -185,10 +191,12 @@ def make_layer(name: str, config: EnvConfig, guess: float | None = None):
         overrides = {} if guess is None else {"l0": guess}
         return EkfBeliefs(settings, EkfParams.from_settings(settings, **overrides), "estimate")
     base = PAPER_GAINS if name == "fast-paper" else CAMERA_20HZ_GAINS
-    size = "fused" if name == "fast-fused" else "instantaneous"
-    return FastEstimatorBeliefs(
-        settings, fast_gains(base, settings, guess), "estimate", 0.2, size, 0.25
-    )
+    gains = fast_gains(base, settings, guess)
+    if name == "fast-fused":  # the reference agent's own belief layer
+        return FastEstimatorBeliefs(
+            settings, gains, "estimate", 0.2, "fused", MIN_TRACK_AGE, KNOWN_INPUT
+        )
+    return FastEstimatorBeliefs(settings, gains, "estimate", 0.2, "instantaneous", 0.25)
 
 
 def run_layer(layer, streams: Streams) -> tuple[np.ndarray, np.ndarray]:

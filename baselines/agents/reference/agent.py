@@ -44,6 +44,10 @@ from .planner import Belief, forget_passed
 GAINS = {"paper": PAPER_GAINS, "camera-20hz": CAMERA_20HZ_GAINS}
 #: How L_hat is formed from the estimator: Eq. (25) per frame, or fused over the track.
 SIZE_ESTIMATES = ("fused", "instantaneous")
+#: The reference agent's track age before planning (s, also the settle time of the fused size) and
+#: its estimator frame model (:class:`ReferenceAgent`'s ``min_track_age`` and ``known_input``).
+MIN_TRACK_AGE = 0.5
+KNOWN_INPUT = True
 
 
 def default_gains(settings: AgentSettings) -> EstimatorGains:
@@ -243,10 +247,10 @@ class ReferenceAgent(PlannerAgent):
         gains: EstimatorGains | str | None = None,
         criterion: str = "path",
         margin: float = 0.2,
-        min_track_age: float = 0.5,
+        min_track_age: float = MIN_TRACK_AGE,
         size: str = "fused",
         follower_gains: FollowerGains | None = None,
-        known_input: bool = True,
+        known_input: bool = KNOWN_INPUT,
     ):
         if isinstance(gains, str):
             if gains not in GAINS:
