@@ -7,16 +7,17 @@ import pytest
 from scipy.integrate import quad
 
 from vision_avoid_env.core.tracking import path_table, preview, track
-from vision_avoid_env.paths import Path, Waypoint, _derivative_rows, quintic_segment
+from vision_avoid_env.paths import Path, Waypoint, quintic_segment
 
 
 def _eval_quintic(coeffs, u):
-    """Position, first and second derivatives (each (len(u), 2)) of a quintic segment at ``u``."""
-    rows = _derivative_rows(coeffs)  # (powers, 6 rows)
-    values = np.zeros((6, u.size))
-    for k in range(5, -1, -1):  # Horner's scheme
-        values = values * u + rows[k][:, None]
-    return values[:2].T, values[2:4].T, values[4:].T
+    """Position, first and second derivatives (each (len(u), 2)) of a quintic segment at ``u``
+    (NumPy's polynomial routines: a check independent of the core's kernels)."""
+    poly = np.polynomial.polynomial
+    return tuple(
+        np.stack([poly.polyval(u, poly.polyder(c, order)) for c in coeffs], axis=-1)
+        for order in range(3)
+    )
 
 
 class PathTable:

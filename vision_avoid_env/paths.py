@@ -16,17 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .core.quintic import arclength_nodes, tabulate
+from .core.quintic import chain_rows, chain_table, curvature, segment_coefficients
 
 #: Default arclength spacing of the table (m); interpolation error <= kappa ds^2 / 8.
 DEFAULT_DS = 0.02
-#: Simpson intervals per table spacing when integrating a segment's arclength: the table points
-#: are found by linear inversion of ``S(u)`` between nodes about ``ds`` apart (a table point lies
-#: within ~5e-6 m of its arclength label on the procedural paths; 1 mm is the requirement).
-_NODES_PER_DS = 1
-#: Factors turning quintic coefficients (powers 0..5) into those of the first and second derivative.
-_D1 = np.arange(1.0, 6.0)
-_D2 = np.arange(2.0, 6.0) * np.arange(1.0, 5.0)
 
 
 @dataclass(frozen=True)
@@ -75,50 +68,24 @@ def quintic_segment(start: Waypoint, end: Waypoint) -> np.ndarray:
     Each coordinate ``c(u) = sum_k a_k u^k`` matches position, first derivative ``sigma t`` and second
     derivative ``sigma^2 kappa n`` at both ends (tangent ``t``, normal ``n``, parameter speed
     ``sigma`` = chord length), so consecutive segments join with continuous position, tangent and
-    curvature. Rows are x and y, columns the powers 0..5.
+    curvature. Rows are x and y, columns the powers 0..5
+    (:func:`~vision_avoid_env.core.quintic.segment_coefficients`).
     """
-    return np.array(_quintic_coefficients(start, end))
+    out = np.empty((2, 6))
+    ends = [float(v) for w in (start, end) for v in (w.x, w.y, w.psi, w.kappa)]
+    if not segment_coefficients(*ends, out):
+        raise ValueError(_COINCIDE)
+    return out
 
 
-def _quintic_coefficients(start: Waypoint, end: Waypoint) -> list:
-    """:func:`quintic_segment`'s coefficients as nested lists of floats (rows x, y; powers 0..5):
-    :meth:`Path.from_waypoints` makes one array of all its segments' lists."""
-    chord = math.hypot(end.x - start.x, end.y - start.y)
-    if chord <= 0.0:
-        raise ValueError("consecutive waypoints coincide: a path segment needs a positive length")
-    cos0, sin0 = math.cos(start.psi), math.sin(start.psi)
-    cos1, sin1 = math.cos(end.psi), math.sin(end.psi)
-    chord2 = chord**2
-    rows = []
-    for p0, p1, t0, t1, n0, n1 in (
-        (start.x, end.x, cos0, cos1, -sin0, -sin1),
-        (start.y, end.y, sin0, sin1, cos0, cos1),
-    ):
-        d0, d1 = chord * t0, chord * t1
-        a0, a1 = chord2 * start.kappa * n0, chord2 * end.kappa * n1
-        dp = p1 - p0
-        rows.append(
-            [
-                p0,
-                d0,
-                a0 / 2.0,
-                10 * dp - 6 * d0 - 4 * d1 - 1.5 * a0 + 0.5 * a1,
-                -15 * dp + 8 * d0 + 7 * d1 + 1.5 * a0 - a1,
-                6 * dp - 3 * d0 - 3 * d1 - 0.5 * a0 + 0.5 * a1,
-            ]
-        )
-    return rows
+_COINCIDE = "consecutive waypoints coincide: a path segment needs a positive length"
+_CUSP = "the waypoints give a path with a cusp (zero tangent): move or reorient them"
 
 
-def _derivative_rows(coeffs: np.ndarray) -> np.ndarray:
-    """Coefficients of rows x, y, x', y', x'', y'' of quintic segments with coefficients ``coeffs``
-    (..., 2, 6) (rows x and y, powers 0..5), power first as Horner's scheme reads them: shape
-    (6 powers, 6 rows, ...), the leading axes of ``coeffs`` following in reverse order."""
-    rows = np.zeros((6, 6) + coeffs.shape[-3::-1])
-    rows[:, :2] = coeffs.T
-    rows[:5, 2:4] = (coeffs[..., 1:] * _D1).T
-    rows[:4, 4:] = (coeffs[..., 2:] * _D2).T
-    return rows
+def headings(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """Unwrapped headings ``atan2(dy, dx)`` of tangents (rad): NumPy's ``arctan2`` (vectorised;
+    its last bits differ from libm's, which the kernels would use), then :func:`_unwrap`."""
+    return _unwrap(np.arctan2(dy, dx))
 
 
 def _unwrap(angles: np.ndarray) -> np.ndarray:
@@ -187,33 +154,22 @@ class Path:
         wps = [_as_waypoint(w) for w in waypoints]
         if len(wps) < 2:
             raise ValueError("a path needs at least two waypoints")
-        pairs = list(zip(wps[:-1], wps[1:], strict=True))
-        # (powers, rows x, y, x', y', x'', y'', segments)
-        coeffs = _derivative_rows(np.array([_quintic_coefficients(a, b) for a, b in pairs]))
-        m = len(pairs)
-        longest = max(math.hypot(b.x - a.x, b.y - a.y) for a, b in pairs)
-        intervals = max(16, math.ceil(_NODES_PER_DS * longest / ds))
-        u = np.arange(2 * intervals + 1, dtype=float) / (2 * intervals)
-        s_nodes = arclength_nodes(coeffs, u, intervals)
-        if s_nodes.size == 0:
-            raise ValueError(
-                "the waypoints give a path with a cusp (zero tangent): move or reorient them"
-            )
-        starts = np.zeros(m + 1)
-        s_nodes[:, -1].cumsum(out=starts[1:])
-        total = starts[-1]
-        n = max(2, int(round(total / ds)) + 1)
-        step = total / (n - 1)
-        kept = n if length is None else min(n, max(2, int(round(length / step)) + 1))
-        # The first `kept` points of np.linspace(0, total, n), as it computes them.
-        grid = np.arange(kept, dtype=float) * step
-        if kept == n:
-            grid[-1] = total
-        x, y, dx, dy, ddx, ddy = tabulate(coeffs, starts, s_nodes, u[::2].copy(), grid)
-        speed2 = dx * dx + dy * dy
-        psi = _unwrap(np.arctan2(dy, dx))
-        kappa = (dx * ddy - dy * ddx) / (speed2 * np.sqrt(speed2))
-        return cls(x, y, psi, kappa, ds=step)
+        rows, longest = chain_rows(np.array([(w.x, w.y, w.psi, w.kappa) for w in wps]))
+        if rows.shape[2] == 0:
+            raise ValueError(_COINCIDE)
+        table, step = chain_table(rows, longest, ds, -1.0 if length is None else float(length))
+        if table.shape[1] == 0:
+            raise ValueError(_CUSP)
+        return cls.from_table(table, step)
+
+    @classmethod
+    def from_table(cls, table: np.ndarray, ds: float) -> Path:
+        """The path of a :func:`~vision_avoid_env.core.quintic.chain_table` table (rows ``x, y,
+        x', y', x'', y''``) of spacing ``ds``: headings from the tangents, curvature."""
+        kappa = np.empty(table.shape[1])
+        curvature(table, kappa)
+        x, y, dx, dy = table[0], table[1], table[2], table[3]
+        return cls(x, y, headings(dx, dy), kappa, ds=ds)
 
     @classmethod
     def from_poses(cls, x, y, psi, ds: float = DEFAULT_DS) -> Path:

@@ -23,7 +23,9 @@ from functools import lru_cache
 import numpy as np
 
 from .config import EnvConfig, ScenarioConfig, TaskConfig
-from .paths import Path, Waypoint
+from .core import procedural as G
+from .core.pcg64 import restore, stream_of
+from .paths import _CUSP, DEFAULT_DS, Path, Waypoint, headings
 
 #: Attempts of the procedural generator before it gives up on a configuration.
 _MAX_ATTEMPTS = 200
@@ -96,92 +98,54 @@ def paper_scenario(l_max: float = 2.0) -> Scenario:
     )
 
 
-def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -> Path:
-    """Quintic segments through a random walk of waypoints (at least ``length`` metres of chords),
-    tabulated over their first ``length`` metres."""
-    max_turn = math.radians(cfg.max_turn_deg)
-    heading = rng.uniform(-math.pi, math.pi)
-    xs, ys = [0.0], [0.0]
-    directions = []
-    travelled = 0.0
-    while travelled < length:
-        chord = rng.uniform(cfg.segment_length_min, cfg.segment_length_max)
-        if directions:
-            heading += rng.uniform(-max_turn, max_turn)
-        directions.append(heading)
-        xs.append(xs[-1] + chord * math.cos(heading))
-        ys.append(ys[-1] + chord * math.sin(heading))
-        travelled += chord
-    headings = [directions[0]]
-    headings += [0.5 * (a + b) for a, b in zip(directions[:-1], directions[1:], strict=True)]
-    headings.append(directions[-1])
-    return Path.from_waypoints(list(zip(xs, ys, headings, strict=True)), length=length)
+def generator_parameters(cfg: ScenarioConfig, task: TaskConfig, robot_radius: float) -> np.ndarray:
+    """The parameter vector ``gp`` of the generator's kernels (:mod:`~vision_avoid_env.core.procedural`)."""
+    gp = np.zeros(G.N_GP)
+    gp[G.N_MIN], gp[G.N_MAX] = cfg.n_obstacles_min, cfg.n_obstacles_max
+    gp[G.RADIUS_MIN], gp[G.RADIUS_MAX] = cfg.radius_min, cfg.radius_max
+    gp[G.P_OVERSIZE] = cfg.oversize_probability
+    gp[G.OVERSIZE_LOW], gp[G.OVERSIZE_HIGH] = task.l_max, cfg.oversize_factor * task.l_max
+    gp[G.SAFETY], gp[G.GAP] = task.safety_distance, cfg.gap
+    gp[G.LEAD_IN], gp[G.LEAD_OUT] = cfg.lead_in, cfg.lead_out
+    gp[G.SEGMENT_MIN], gp[G.SEGMENT_MAX] = cfg.segment_length_min, cfg.segment_length_max
+    gp[G.MAX_TURN] = math.radians(cfg.max_turn_deg)
+    gp[G.DS], gp[G.MAX_CURVATURE] = DEFAULT_DS, _MAX_CURVATURE
+    gp[G.ROBOT_RADIUS], gp[G.GOAL_TOLERANCE] = robot_radius, task.goal_tolerance
+    return gp
 
 
 def procedural_scenario(
     rng: np.random.Generator, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
 ) -> Scenario:
-    """Draw a random scenario (see the module docstring for the invariants it guarantees)."""
-    d = task.safety_distance
-    for _ in range(_MAX_ATTEMPTS):
-        n = int(rng.integers(cfg.n_obstacles_min, cfg.n_obstacles_max + 1))
-        radii = rng.uniform(cfg.radius_min, cfg.radius_max, size=n)
-        oversize = rng.random(n) < cfg.oversize_probability
-        if oversize.any():  # (an empty draw takes nothing from the generator either)
-            radii[oversize] = rng.uniform(
-                task.l_max, cfg.oversize_factor * task.l_max, size=int(oversize.sum())
-            )
-        r_d = radii + d
-        slack = rng.uniform(0.0, 2.0, size=n)
-        spacing = np.concatenate(
-            ([cfg.lead_in + r_d[0]] if n else [], r_d[:-1] + cfg.gap + r_d[1:])
-        )
-        s_obs = (spacing + slack).cumsum() if n else np.zeros(0)
-        length = (s_obs[-1] + r_d[-1] if n else cfg.lead_in) + cfg.lead_out
-        path = _random_path(rng, cfg, length)
-        if path.kappa.max() > _MAX_CURVATURE or path.kappa.min() < -_MAX_CURVATURE:
-            continue
-        px, py, psi, _ = path.at(s_obs)
-        offset = rng.uniform(-0.8, 0.8, size=n) * r_d
-        cx, cy = px - offset * np.sin(psi), py + offset * np.cos(psi)
-        if _layout_ok(path, cx, cy, r_d, s_obs, cfg.gap, robot_radius, task.goal_tolerance):
-            centres = np.stack((cx, cy), axis=1)
-            return Scenario(
-                path, centres, radii, name="procedural", oversize=tuple(np.flatnonzero(oversize))
-            )
+    """Draw a random scenario from ``rng`` (a PCG64 generator; see the module docstring for the
+    invariants it guarantees and :mod:`~vision_avoid_env.core.procedural` for the draws)."""
+    gp = _parameters(cfg, task, robot_radius)
+    stream = stream_of(rng)
+    try:
+        for _ in range(_MAX_ATTEMPTS):
+            outcome, radii, oversize, r_d, s_obs, table, step, kappa = G.draw_attempt(stream, gp)
+            if outcome == G.CUSP:
+                raise ValueError(_CUSP)
+            if outcome == G.CURVED:
+                continue
+            x, y, psi = table[0], table[1], headings(table[2], table[3])
+            ok, centres = G.place_obstacles(stream, x, y, psi, step, r_d, s_obs, gp)
+            if ok:
+                path = Path(x, y, psi, kappa, ds=step)
+                oversize = tuple(np.flatnonzero(oversize))
+                return Scenario(path, centres, radii, name="procedural", oversize=oversize)
+    finally:
+        restore(rng, stream)
     raise RuntimeError(
         "the procedural generator found no valid layout: relax the scenario settings"
     )
 
 
-def _layout_ok(path, cx, cy, r_d, s_obs, gap, robot_radius, goal_tolerance) -> bool:
-    """Danger zones (centres ``(cx, cy)``, radii ``r_d``) apart by ``gap``, start and goal outside
-    every danger zone, path crosses each (zone ``i`` was placed beside abscissa ``s_obs[i]``)."""
-    if r_d.size > 1:  # (a single zone has no neighbour)
-        dist = np.hypot(cx[:, None] - cx, cy[:, None] - cy)
-        np.fill_diagonal(dist, np.inf)
-        if (dist < r_d[:, None] + r_d + gap).any():
-            return False
-    ends = slice(None, None, path.x.size - 1)  # the start and the goal
-    to_ends = np.hypot(cx - path.x[ends, None], cy - path.y[ends, None])
-    if (to_ends <= r_d + robot_radius + goal_tolerance).any():
-        return False
-    return _crosses_zones(path, cx, cy, r_d, s_obs)
-
-
-def _crosses_zones(path, cx, cy, r_d, s_obs) -> bool:
-    """Whether some table point of ``path`` lies within ``r_d[i]`` of every centre ``(cx, cy)[i]``.
-
-    The table point at ``s_obs[i]`` is tried first; only the zones it misses (rare) are searched
-    over the whole table.
-    """
-    k = np.minimum((s_obs / path.ds).astype(np.intp), path.x.size - 1)
-    hit = np.hypot(path.x[k] - cx, path.y[k] - cy) < r_d
-    if hit.all():
-        return True
-    missed = ~hit
-    cx, cy = cx[missed, None], cy[missed, None]
-    return bool((np.hypot(path.x - cx, path.y - cy).min(axis=1) < r_d[missed]).all())
+@lru_cache(maxsize=16)
+def _parameters(cfg: ScenarioConfig, task: TaskConfig, robot_radius: float) -> np.ndarray:
+    gp = generator_parameters(cfg, task, robot_radius)
+    gp.setflags(write=False)
+    return gp
 
 
 #: Options a reset accepts (besides the vector env's ``reset_mask``).

@@ -23,6 +23,12 @@ One rule, one function, each written for one episode inside the loop over episod
      - :func:`~vision_avoid_env.core.episode.judge`
    * - one step of every episode
      - :func:`~vision_avoid_env.core.episode.step_episodes`
+   * - procedural scenarios: obstacle draws, random-walk path, layout checks
+     - :mod:`vision_avoid_env.core.procedural`
+   * - the quintic path table (coefficients, arclength, samples)
+     - :mod:`vision_avoid_env.core.quintic`
+   * - NumPy's PCG64 draws inside kernels
+     - :mod:`vision_avoid_env.core.pcg64`
 
 The kernels are compiled with numba (``@njit(cache=True)``: the machine code is cached beside
 the sources, or under ``NUMBA_CACHE_DIR`` where the install is read-only; numba checks only the
@@ -37,7 +43,9 @@ API.
 
 Random streams. Every episode owns a ``numpy.random.Generator`` (the single env's ``np_random``,
 seeded by ``reset(seed=s)``; the vector env's sub-env ``i`` is seeded ``s + i``). At reset the
-episode draws, in this order, its procedural scenario (when the config generates one), the
+episode draws, in this order, its procedural scenario (when the config generates one; the
+generator's kernels draw from the generator's PCG64 state handed to them as an array,
+:mod:`~vision_avoid_env.core.pcg64`, exactly as NumPy would), the
 drop-out model's initial state (periodic phases: ``n`` integers; Markov states: ``n`` uniforms)
 and a block of camera numbers: :data:`~vision_avoid_env.core.layout.FRAMES_PER_DRAW` frames of
 ``3 n`` uniforms (the two noise factors of each obstacle, already turned into ``1 + e`` by the

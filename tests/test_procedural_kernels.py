@@ -1,0 +1,80 @@
+"""The procedural generator's kernels reproduce NumPy's draws and CPython's hypot bit for bit,
+so that a seed's scenario stays that of the pure-Python generator they replaced (-v0)."""
+
+import hashlib
+import math
+
+import numpy as np
+import pytest
+
+from vision_avoid_env.config import make_config
+from vision_avoid_env.core import pcg64
+from vision_avoid_env.core.quintic import chord_length
+from vision_avoid_env.scenarios import procedural_scenario
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_stream_draws_equal_numpys_and_hand_the_state_back(seed):
+    ours, numpy_rng = np.random.default_rng(seed), np.random.default_rng(seed)
+    stream = pcg64.stream_of(ours)
+    got = [pcg64.bounded(stream, 1, 5), pcg64.bounded(stream, 3, 4)]
+    got += [pcg64.uniform(stream, -math.pi, math.pi) for _ in range(5)]
+    got += [pcg64.next_double(stream) for _ in range(3)]
+    got += [pcg64.bounded(stream, 0, 40) for _ in range(7)]
+    pcg64.restore(ours, stream)
+    want = [numpy_rng.integers(1, 5), numpy_rng.integers(3, 4)]
+    want += list(numpy_rng.uniform(-math.pi, math.pi, size=5)) + list(numpy_rng.random(3))
+    want += list(numpy_rng.integers(0, 40, size=7))
+    assert got == [type(g)(w) for g, w in zip(got, want, strict=True)]
+    # the state (the buffered half of a 32-bit draw included) continues as NumPy's
+    assert ours.integers(0, 9) == numpy_rng.integers(0, 9)
+    assert ours.random() == numpy_rng.random()
+
+
+def test_a_non_pcg64_generator_is_refused():
+    with pytest.raises(ValueError, match="PCG64"):
+        pcg64.stream_of(np.random.Generator(np.random.MT19937(0)))
+
+
+def test_chord_length_is_cpythons_hypot():
+    rng = np.random.default_rng(0)
+    for scale in (1e-3, 1.0, 30.0, 1e6):
+        xy = rng.uniform(-scale, scale, (4000, 2))
+        assert all(chord_length(x, y) == math.hypot(x, y) for x, y in xy)
+    assert chord_length(0.0, 0.0) == 0.0 and chord_length(-3.0, 4.0) == 5.0
+
+
+def _digest(cfg, seeds):
+    h = hashlib.sha256()
+    for seed in seeds:
+        rng = np.random.default_rng(seed)
+        for _ in range(2):  # consecutive scenarios of one generator: the state carries over
+            sc = procedural_scenario(rng, cfg.scenario, cfg.task, cfg.robot.radius)
+            p = sc.path
+            for a in (p.x, p.y, p.psi, p.kappa, p.s, sc.centres, sc.radii):
+                h.update(np.ascontiguousarray(a).tobytes())
+            h.update(repr((p.ds, p.length, sc.oversize, sc.name)).encode())
+        h.update(np.float64(rng.random()).tobytes())
+    return h.hexdigest()
+
+
+#: Digests of the pure-Python generator (before the kernels) over seeds 0..2999: the default
+#: config, and one with 0 to 8 obstacles, oversize ones, sharp turns and short chords (retries).
+RECORDED = {
+    "default": "41cc9e3ae6162f89e887d6f59f1e59b05407cf13d7d4eeae2b5c04e39754436a",
+    "busy": "d035c69c85d1dbd42e4b66252e3d06b34cd80c169b9ab2318b7442c6b61d8b69",
+}
+BUSY = {
+    "n_obstacles_min": 0,
+    "n_obstacles_max": 8,
+    "oversize_probability": 0.3,
+    "max_turn_deg": 80.0,
+    "segment_length_min": 3.0,
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", RECORDED)
+def test_scenarios_of_3000_seeds_are_bit_identical_to_the_pure_python_generator(name):
+    cfg = make_config(scenario=BUSY) if name == "busy" else make_config()
+    assert _digest(cfg, range(3000)) == RECORDED[name]

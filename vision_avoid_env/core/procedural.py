@@ -1,0 +1,211 @@
+"""The procedural scenario generator's draws and checks, as kernels on the episode's PCG64 stream.
+
+One attempt of :func:`vision_avoid_env.scenarios.procedural_scenario` is two kernels with NumPy's
+``arctan2`` between them (the path's headings: NumPy's vectorised ``arctan2`` differs from libm's
+in the last bit, and the headings are part of the scenario):
+
+1. :func:`draw_attempt`: the obstacle count ``n``, the true radii ``L_i`` (some drawn oversize,
+   above ``L_max``), each danger zone's slack and so the abscissae ``s_i`` the zones are placed
+   beside; then the path, a random walk of waypoints (chords and heading changes) long enough for
+   the zones, the lead-in and the lead-out, joined by G2 quintic segments
+   (:mod:`~vision_avoid_env.core.quintic`) and tabulated over its first ``length`` metres; the
+   attempt is refused when the path's curvature exceeds the generator's bound.
+2. :func:`place_obstacles`: each centre offset from the path point at ``s_i`` along the normal
+   by a uniform fraction of ``L_i + d`` (so the undeformed path crosses every danger zone), then
+   the layout checks (:func:`layout_ok`): danger zones apart by ``gap``, start and goal outside
+   every zone, the path crossing each zone.
+
+Every number comes from the stream (:mod:`~vision_avoid_env.core.pcg64`) in the order of the
+pure-Python generator this replaced, through the same floating-point operations, so that a seed
+gives the same scenario bit for bit (the ids stay ``-v0``; ``tests/test_scenarios.py`` checks
+recorded scenarios).
+
+Parameters travel in ``gp`` (float64, :data:`N_GP`, built by
+:func:`vision_avoid_env.scenarios.generator_parameters`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .pcg64 import bounded, next_double, uniform
+from .quintic import chain_rows, chain_table, curvature
+
+# gp: the generator's parameters
+(
+    N_MIN,
+    N_MAX,
+    RADIUS_MIN,
+    RADIUS_MAX,
+    P_OVERSIZE,
+    OVERSIZE_LOW,
+    OVERSIZE_HIGH,
+    SAFETY,
+    LEAD_IN,
+    LEAD_OUT,
+    GAP,
+    SEGMENT_MIN,
+    SEGMENT_MAX,
+    MAX_TURN,
+    DS,
+    MAX_CURVATURE,
+    ROBOT_RADIUS,
+    GOAL_TOLERANCE,
+) = range(18)
+N_GP = 18
+#: Largest centre offset from the path, as a fraction of the danger radius ``L_i + d``.
+MAX_OFFSET = 0.8
+#: Outcomes of :func:`draw_attempt` besides a path to place obstacles on.
+DRAWN, CURVED, CUSP = 0, 1, 2
+
+
+@njit(cache=True)
+def draw_obstacles(stream, gp):
+    """``(radii, oversize, danger_radii, s_obs, length)`` of one attempt: the count, the true
+    radii (oversize ones redrawn above ``L_max``), the zones' abscissae along the path and the
+    path length they need."""
+    n = bounded(stream, int(gp[N_MIN]), int(gp[N_MAX]) + 1)
+    radii = np.empty(n)
+    for j in range(n):
+        radii[j] = uniform(stream, gp[RADIUS_MIN], gp[RADIUS_MAX])
+    oversize = np.empty(n, dtype=np.bool_)
+    for j in range(n):
+        oversize[j] = next_double(stream) < gp[P_OVERSIZE]
+    for j in range(n):
+        if oversize[j]:
+            radii[j] = uniform(stream, gp[OVERSIZE_LOW], gp[OVERSIZE_HIGH])
+    r_d = radii + gp[SAFETY]
+    s_obs = np.empty(n)
+    total = 0.0
+    for j in range(n):
+        slack = uniform(stream, 0.0, 2.0)
+        spacing = gp[LEAD_IN] + r_d[0] if j == 0 else r_d[j - 1] + gp[GAP] + r_d[j]
+        total += spacing + slack
+        s_obs[j] = total
+    length = (s_obs[n - 1] + r_d[n - 1] if n else gp[LEAD_IN]) + gp[LEAD_OUT]
+    return radii, oversize, r_d, s_obs, length
+
+
+@njit(cache=True)
+def random_waypoints(stream, gp, length):
+    """Waypoints ((m + 1, 4): x, y, psi, kappa = 0) of a random walk of chords totalling at least
+    ``length`` metres: a uniform initial heading, then per chord its length and (from the
+    second) a heading change; each inner waypoint's heading is the mean of its chords'."""
+    heading = uniform(stream, -math.pi, math.pi)
+    cap = 8
+    xs, ys, directions = np.zeros(cap + 1), np.zeros(cap + 1), np.zeros(cap)
+    m = 0
+    travelled = 0.0
+    while travelled < length:
+        chord = uniform(stream, gp[SEGMENT_MIN], gp[SEGMENT_MAX])
+        if m:
+            heading += uniform(stream, -gp[MAX_TURN], gp[MAX_TURN])
+        if m == cap:
+            cap *= 2
+            xs, ys, directions = _grown(xs, cap + 1), _grown(ys, cap + 1), _grown(directions, cap)
+        directions[m] = heading
+        xs[m + 1] = xs[m] + chord * math.cos(heading)
+        ys[m + 1] = ys[m] + chord * math.sin(heading)
+        travelled += chord
+        m += 1
+    waypoints = np.zeros((m + 1, 4))
+    for k in range(m + 1):
+        waypoints[k, 0], waypoints[k, 1] = xs[k], ys[k]
+    waypoints[0, 2], waypoints[m, 2] = directions[0], directions[m - 1]
+    for k in range(1, m):
+        waypoints[k, 2] = 0.5 * (directions[k - 1] + directions[k])
+    return waypoints
+
+
+@njit(cache=True)
+def _grown(a, size):
+    out = np.zeros(size)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def draw_attempt(stream, gp):
+    """Step 1 of an attempt (module docstring): ``(outcome, radii, oversize, danger_radii, s_obs,
+    table, step, kappa)``; ``table`` the path's rows ``x, y, x', y', x'', y''`` of spacing
+    ``step``. ``outcome`` is ``DRAWN``, ``CURVED`` (refused: too curved) or ``CUSP`` (the
+    waypoints gave a cusp, which the pure-Python generator raised on)."""
+    radii, oversize, r_d, s_obs, length = draw_obstacles(stream, gp)
+    rows, longest = chain_rows(random_waypoints(stream, gp, length))
+    table, step = chain_table(rows, longest, gp[DS], length)
+    kappa = np.empty(table.shape[1])
+    if table.shape[1] == 0:
+        return CUSP, radii, oversize, r_d, s_obs, table, step, kappa
+    curvature(table, kappa)
+    high, low = kappa.max(), kappa.min()  # (NaN when a kappa is: then not refused, as NumPy's)
+    outcome = CURVED if high > gp[MAX_CURVATURE] or low < -gp[MAX_CURVATURE] else DRAWN
+    return outcome, radii, oversize, r_d, s_obs, table, step, kappa
+
+
+@njit(cache=True)
+def interpolate(x, y, psi, ds, s):
+    """``(x, y, psi)`` of a table of spacing ``ds`` at abscissa ``s`` (clipped to the path) by
+    ``numpy.interp``'s rule on the grid ``k ds``."""
+    size = x.shape[0]
+    s = min(max(s, 0.0), (size - 1) * ds)
+    j = min(int(s / ds), size - 1)
+    while j > 0 and j * ds > s:
+        j -= 1
+    while j + 1 < size and (j + 1) * ds <= s:
+        j += 1
+    if j == size - 1 or j * ds == s:
+        return x[j], y[j], psi[j]
+    out = np.empty(3)
+    for row, a in enumerate((x, y, psi)):
+        slope = (a[j + 1] - a[j]) / ((j + 1) * ds - j * ds)
+        out[row] = slope * (s - j * ds) + a[j]
+        if math.isnan(out[row]):
+            out[row] = slope * (s - (j + 1) * ds) + a[j + 1]
+    return out[0], out[1], out[2]
+
+
+@njit(cache=True)
+def place_obstacles(stream, x, y, psi, ds, r_d, s_obs, gp):
+    """Step 2 of an attempt (module docstring): ``(ok, centres)``, the centres (n, 2) offset
+    from the path at ``s_obs`` and whether the layout passes :func:`layout_ok`."""
+    n = r_d.shape[0]
+    centres = np.empty((n, 2))
+    for j in range(n):
+        px, py, heading = interpolate(x, y, psi, ds, s_obs[j])
+        offset = uniform(stream, -MAX_OFFSET, MAX_OFFSET) * r_d[j]
+        centres[j, 0] = px - offset * math.sin(heading)
+        centres[j, 1] = py + offset * math.cos(heading)
+    return layout_ok(x, y, ds, centres, r_d, s_obs, gp), centres
+
+
+@njit(cache=True)
+def layout_ok(x, y, ds, centres, r_d, s_obs, gp) -> bool:
+    """Danger zones (radii ``r_d``) apart by ``gap``; the start and the goal outside every zone
+    (by the robot radius plus the goal tolerance); some table point inside each zone (zone ``i``
+    was placed beside abscissa ``s_obs[i]``: that point is tried first)."""
+    n = r_d.shape[0]
+    for i in range(n):
+        for j in range(n):
+            if i != j:
+                dist = math.hypot(centres[i, 0] - centres[j, 0], centres[i, 1] - centres[j, 1])
+                if dist < r_d[i] + r_d[j] + gp[GAP]:
+                    return False
+    last = x.shape[0] - 1
+    for k in (0, last):
+        for j in range(n):
+            to_end = math.hypot(centres[j, 0] - x[k], centres[j, 1] - y[k])
+            if to_end <= r_d[j] + gp[ROBOT_RADIUS] + gp[GOAL_TOLERANCE]:
+                return False
+    for j in range(n):
+        k = min(int(s_obs[j] / ds), last)
+        if math.hypot(x[k] - centres[j, 0], y[k] - centres[j, 1]) < r_d[j]:
+            continue
+        closest = math.inf
+        for k in range(last + 1):
+            closest = min(closest, math.hypot(x[k] - centres[j, 0], y[k] - centres[j, 1]))
+        if not closest < r_d[j]:
+            return False
+    return True
