@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .core.quintic import chain_rows, chain_table, curvature, segment_coefficients
+from .core.tracking import at, project_window
 
 #: Default arclength spacing of the table (m); interpolation error <= kappa ds^2 / 8.
 DEFAULT_DS = 0.02
@@ -199,14 +200,10 @@ class Path:
     def at(self, s):
         """Interpolated ``(x, y, psi, kappa)`` at arclength ``s`` (scalar or array, clipped to the path)."""
         if type(s) is float or np.ndim(s) == 0:  # the float test first: np.ndim costs ~2 us
-            u = min(max(float(s), 0.0), self.length) / self.ds
-            k = min(int(u), self.x.size - 2)
-            w = u - k
-            out = []
-            for a in (self.x, self.y, self.psi, self.kappa):
-                a0 = a.item(k)  # Python floats: scalar arithmetic without numpy overhead
-                out.append(a0 + w * (a.item(k + 1) - a0))
-            return tuple(out)
+            s = float(s)
+            return tuple(
+                at(a, self.ds, self.length, s) for a in (self.x, self.y, self.psi, self.kappa)
+            )
         s = np.asarray(s, dtype=float)
         s = np.minimum(np.maximum(s, 0.0), self.length)  # np.clip's result, without its overhead
         return tuple(np.interp(s, self.s, a) for a in (self.x, self.y, self.psi, self.kappa))
@@ -236,21 +233,10 @@ class Path:
         else:
             lo = max(0, int((s_hint - window) / self.ds))
             hi = min(self.x.size, int((s_hint + window) / self.ds) + 2)
-        dx = self.x[lo:hi] - x
-        dy = self.y[lo:hi] - y
-        k = lo + int((dx * dx + dy * dy).argmin())
-        best_s, best_d2 = k * self.ds, math.inf
-        for j in (k - 1, k):
-            if 0 <= j < self.x.size - 1:
-                ax, ay = self.x.item(j), self.y.item(j)
-                ex, ey = self.x.item(j + 1) - ax, self.y.item(j + 1) - ay
-                t = min(max(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
-                qx, qy = ax + t * ex - x, ay + t * ey - y
-                d2 = qx * qx + qy * qy
-                if d2 < best_d2:
-                    best_s, best_d2 = (j + t) * self.ds, d2
-        _, cross = self.frenet_errors(x, y, best_s)
-        return Projection(s=float(best_s), cross_track=cross, heading=self.at(best_s)[2])
+        s, cross, heading = project_window(
+            self.x, self.y, self.psi, self.ds, self.length, float(x), float(y), lo, hi
+        )
+        return Projection(s=s, cross_track=cross, heading=heading)
 
     def preview(
         self, x: float, y: float, psi: float, s: float, distances: np.ndarray

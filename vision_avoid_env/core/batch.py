@@ -17,11 +17,14 @@ from ..config import EnvConfig
 from ..dropout import dropout_from_config
 from ..paths import Path
 from . import layout as L
-from .episode import finite_actions, reset_frames, step_episodes
+from .episode import finite_actions, reset_frames, start_episode, step_episodes
 from .slots import TIME_SLACK
-from .tracking import path_table
+from .tracking import DISTINCT
 from .unicycle import wrap_angle
 
+#: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
+#: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
+PROJECTION_WINDOW = 5.0
 #: Bound of the odometry position in the observation (m).
 WORLD_BOUND = 1.0e4
 
@@ -153,35 +156,25 @@ class EpisodeBatch:
         centres = np.asarray(scenario.centres, dtype=float).reshape(-1, 2)
         radii = np.asarray(scenario.radii, dtype=float).reshape(-1)
         n = radii.shape[0]
-        self._obstacle_arrays(n)
-        self._table_width(path.x.size)
-        self.rngs[i], self.paths[i] = rng, path
         size = path.x.size
-        self.table[i, :size] = path_table(path.x, path.y, path.psi)
-        self.table[i, size:] = 0.0
-        p = self.pose[i]
-        p[:] = 0.0
-        if start_pose is None:
-            p[L.X], p[L.Y], p[L.PSI] = path.x.item(0), path.y.item(0), path.psi.item(0)
+        self._obstacle_arrays(n)
+        self._table_width(size)
+        self.rngs[i], self.paths[i] = rng, path
+        if start_pose is None:  # from the path start the closest point is s = 0: a local search
+            start = (path.x.item(0), path.y.item(0), path.psi.item(0))
+            lo, hi = 0, min(size, int(PROJECTION_WINDOW / path.ds) + 2)
         else:
-            p[L.X], p[L.Y], p[L.PSI] = start_pose[0], start_pose[1], wrap_angle(start_pose[2])
-        # From the path start the closest point is s = 0: a local search finds it.
-        proj = path.project(p[L.X], p[L.Y], s_hint=0.0 if start_pose is None else None)
-        p[L.S], p[L.CROSS], p[L.HEADING] = proj.s, proj.cross_track, proj.heading
-        p[L.TIME_LIMIT] = cfg.task.time_limit_factor * path.length / cfg.robot.nominal_speed
-        p[L.GOAL_X], p[L.GOAL_Y] = path.x.item(-1), path.y.item(-1)
-        p[L.LENGTH], p[L.DS] = path.length, path.ds
-        c = self.counts[i]
-        c[L.STEPS], c[L.N_OBSTACLES], c[L.LAST], c[L.ROW], c[L.N_BOUND] = 0, n, size - 2, 0, 0
-        self.obstacles[i, :n, L.CX], self.obstacles[i, :n, L.CY] = centres[:, 0], centres[:, 1]
-        self.obstacles[i, :n, L.RADIUS] = radii
-        self.obstacles[i, n:] = 0.0
-        self.dropout_state[i] = 0
+            start = (start_pose[0], start_pose[1], wrap_angle(start_pose[2]))
+            lo, hi = 0, size
+        time_limit = cfg.task.time_limit_factor * path.length / cfg.robot.nominal_speed
+        if not start_episode(
+            i, path.x, path.y, path.psi, path.ds, path.length, centres, radii,
+            np.array(start), lo, hi, time_limit, self.pose, self.counts, self.table,
+            self.obstacles, self.dropout_state, self.obstacle_slot, self.slot_obstacle,
+            self.slot_times, self.truth,
+        ):  # fmt: skip
+            raise ValueError(DISTINCT)
         self.dropout_state[i, :n, L.STATE] = self.dropout.initial_state(rng, n)
-        self.obstacle_slot[i] = -1
-        self.slot_obstacle[i] = -1
-        self.slot_times[i] = 0.0
-        self.truth[i] = 0.0
         self._draw_block(i)
 
     def _draw_block(self, i: int) -> None:

@@ -23,6 +23,8 @@ from .layout import (
     CORRIDOR,
     COST,
     CROSS,
+    CX,
+    CY,
     DROPOUT_KIND,
     DROPPED,
     DS,
@@ -85,7 +87,7 @@ from .layout import (
     Z,
 )
 from .slots import slot_times, update_slots
-from .tracking import preview, track
+from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
@@ -298,3 +300,37 @@ def gather_outcomes(pose, outcome, flags, values, ends) -> int:
         ends[4, i] = flags[i, TERMINATED] or flags[i, TRUNCATED]
         done += ends[4, i]
     return done
+
+
+@njit(cache=True)
+def start_episode(
+    i, x, y, psi, ds, length, centres, radii, start, lo, hi, time_limit, pose, counts, table,
+    obstacles, dropout, obstacle_slot, slot_obstacle, times, truth,
+) -> bool:  # fmt: skip
+    """Load episode ``i`` at rest on a path (samples ``x, y, psi`` of spacing ``ds``) with
+    obstacles ``centres`` (n, 2) and ``radii``, from ``start`` ``(x, y, psi)``: its projection on
+    the path (samples ``lo:hi`` searched), clocks, slots, drop-out and truth zeroed. False,
+    changing nothing but the table's rows, when the path cannot be tracked (two consecutive
+    points coincide). The drop-out states and the random block are the caller's (they draw)."""
+    if not write_table(x, y, psi, table[i]):
+        return False
+    size, n = x.shape[0], radii.shape[0]
+    p = pose[i]
+    p[:] = 0.0
+    p[X], p[Y], p[PSI] = start[0], start[1], start[2]
+    p[S], p[CROSS], p[HEADING] = project_window(x, y, psi, ds, length, p[X], p[Y], lo, hi)
+    p[TIME_LIMIT] = time_limit
+    p[GOAL_X], p[GOAL_Y] = x[size - 1], y[size - 1]
+    p[LENGTH], p[DS] = length, ds
+    c = counts[i]
+    c[STEPS], c[N_OBSTACLES], c[LAST], c[ROW], c[N_BOUND] = 0, n, size - 2, 0, 0
+    obstacles[i] = 0.0
+    for j in range(n):
+        obstacles[i, j, CX], obstacles[i, j, CY] = centres[j, 0], centres[j, 1]
+        obstacles[i, j, RADIUS] = radii[j]
+    dropout[i] = 0
+    obstacle_slot[i] = -1
+    slot_obstacle[i] = -1
+    times[i] = 0.0
+    truth[i] = 0.0
+    return True

@@ -24,13 +24,67 @@ TRACK_JUMPS = 2
 
 def path_table(x: np.ndarray, y: np.ndarray, psi: np.ndarray) -> np.ndarray:
     """The (size, 3) table of a path's samples (columns ``TX``, ``TY``, ``TPSI``)."""
-    ex, ey = x[1:] - x[:-1], y[1:] - y[:-1]
-    len2 = ex * ex + ey * ey
-    if not len2.min() > 0.0:  # (False for a NaN too)
-        raise ValueError("a path table needs distinct consecutive points to be tracked")
     table = np.empty((x.size, 3))
-    table[:, TX], table[:, TY], table[:, TPSI] = x, y, psi
+    if not write_table(x, y, psi, table):
+        raise ValueError(DISTINCT)
     return table
+
+
+#: Why a table cannot be tracked (:func:`write_table` refused it).
+DISTINCT = "a path table needs distinct consecutive points to be tracked"
+
+
+@njit(cache=True)
+def write_table(x, y, psi, table) -> bool:
+    """Write a path's samples into the first rows of ``table``; False when two consecutive
+    points coincide (or one is NaN): such a table cannot be tracked."""
+    for k in range(x.shape[0]):
+        if k:
+            ex, ey = x[k] - x[k - 1], y[k] - y[k - 1]
+            if not ex * ex + ey * ey > 0.0:
+                return False
+        table[k, TX], table[k, TY], table[k, TPSI] = x[k], y[k], psi[k]
+    return True
+
+
+@njit(cache=True)
+def at(a, ds, length, s):
+    """Linear interpolation of a table column ``a`` (spacing ``ds``) at abscissa ``s`` clipped
+    to ``[0, length]``."""
+    u = min(max(s, 0.0), length) / ds
+    k = min(int(u), a.shape[0] - 2)
+    w = u - k
+    return a[k] + w * (a[k + 1] - a[k])
+
+
+@njit(cache=True)
+def project_window(x, y, psi, ds, length, qx, qy, lo, hi):
+    """``(s, cross_track, heading)`` of the closest point of a path (columns ``x, y, psi`` of
+    spacing ``ds``) to ``(qx, qy)`` among the samples ``lo:hi``, refined by orthogonal projection
+    on the two table segments beside the nearest sample; the cross-track error is the Frenet
+    lateral error at that abscissa (positive to the left), the heading the table's there."""
+    if hi <= lo:
+        raise ValueError("attempt to get argmin of an empty sequence")
+    k, best = lo, math.inf
+    for j in range(lo, hi):
+        dx, dy = x[j] - qx, y[j] - qy
+        d2 = dx * dx + dy * dy
+        if d2 < best:
+            k, best = j, d2
+    best_s, best_d2 = k * ds, math.inf
+    for j in (k - 1, k):
+        if 0 <= j < x.shape[0] - 1:
+            ax, ay = x[j], y[j]
+            ex, ey = x[j + 1] - ax, y[j + 1] - ay
+            t = min(max(((qx - ax) * ex + (qy - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+            rx, ry = ax + t * ex - qx, ay + t * ey - qy
+            d2 = rx * rx + ry * ry
+            if d2 < best_d2:
+                best_s, best_d2 = (j + t) * ds, d2
+    heading = at(psi, ds, length, best_s)
+    c, sn = math.cos(heading), math.sin(heading)
+    dx, dy = qx - at(x, ds, length, best_s), qy - at(y, ds, length, best_s)
+    return best_s, -sn * dx + c * dy, heading
 
 
 @njit(cache=True)
