@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -120,8 +121,6 @@ class Path:
         self.x, self.y, self.psi, self.kappa = table
         self.ds = float(ds)
         self.length = (n - 1) * self.ds
-        self.s = np.arange(n, dtype=float) * self.ds
-        self.s.setflags(write=False)
 
     def __eq__(self, other) -> bool:
         """Equal when the defining tables are: the same spacing ``ds`` and the same samples of
@@ -138,6 +137,14 @@ class Path:
 
     #: Equality compares arrays, so a path is not hashable (as a numpy array is not).
     __hash__ = None
+
+    @cached_property
+    def s(self) -> np.ndarray:
+        """The table's arclengths ``k ds`` (m, read-only), built on first use: the vector env holds
+        a thousand paths whose abscissae the simulation never reads."""
+        s = np.arange(self.x.size, dtype=float) * self.ds
+        s.setflags(write=False)
+        return s
 
     # ------------------------------------------------------------------ construction
     @classmethod
