@@ -71,9 +71,11 @@ def tabulate(rows, starts, s_nodes, u_nodes, grid):
         for j in range(nodes):
             xp[i * nodes + j] = starts[i] + s_nodes[i, j]
             fp[i * nodes + j] = i + u_nodes[j]
-    out = np.empty((6, grid.shape[0]))
+    count = grid.shape[0]
+    owners = np.empty(count, dtype=np.int64)
+    params = np.empty(count)
     j = 0
-    for k in range(grid.shape[0]):
+    for k in range(count):
         g = grid[k]
         while j + 1 < size and xp[j + 1] <= g:
             j += 1
@@ -86,10 +88,23 @@ def tabulate(rows, starts, s_nodes, u_nodes, grid):
         else:
             slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
             chain = slope * (g - xp[j]) + fp[j]
-        owner = min(int(chain), m - 1)
-        u = chain - owner
-        for row in range(6):
-            out[row, k] = _horner(rows, row, owner, 6, u)
+        owners[k] = owner = min(int(chain), m - 1)
+        params[k] = chain - owner
+    # Each row on each owner's run of grid points, the six coefficients held (Horner's order).
+    out = np.empty((6, count))
+    for row in range(6):
+        k = 0
+        while k < count:
+            owner = owners[k]
+            c0, c1, c2 = rows[0, row, owner], rows[1, row, owner], rows[2, row, owner]
+            c3, c4, c5 = rows[3, row, owner], rows[4, row, owner], rows[5, row, owner]
+            end = k
+            while end < count and owners[end] == owner:
+                end += 1
+            for q in range(k, end):
+                u = params[q]
+                out[row, q] = ((((c5 * u + c4) * u + c3) * u + c2) * u + c1) * u + c0
+            k = end
     return out
 
 
