@@ -13,7 +13,6 @@ from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.utils.env_match import check_environments_match
 
-import vision_avoid_env
 from vision_avoid_env import ENV_IDS
 
 IDS = sorted(ENV_IDS)
@@ -96,9 +95,11 @@ def test_other_seeds_give_other_episodes(env_id):
     env_1.reset(seed=1)
     env_2.reset(seed=2)
     action = np.array([1.0, 0.0], dtype=np.float32)  # full speed ahead, obstacles come in range
-    for _ in range(80):
-        obs_1 = env_1.step(action)[0]
-        obs_2 = env_2.step(action)[0]
+    for _ in range(80):  # (straight ahead the paper's robot hits obstacle 1 at about step 70)
+        obs_1, _, term_1, trunc_1, _ = env_1.step(action)
+        obs_2, _, term_2, trunc_2, _ = env_2.step(action)
+        if term_1 or trunc_1 or term_2 or trunc_2:
+            break
     assert not data_equivalence(obs_1, obs_2)
 
 
@@ -142,7 +143,7 @@ def test_spec_round_trips_through_json_and_remakes_the_env(env_id):
     env = gym.make(env_id, camera={"fov_deg": 90.0})
     spec = env.spec
     assert spec.id == env_id and spec.entry_point == "vision_avoid_env.env:VisionAvoidEnv"
-    assert spec.max_episode_steps == vision_avoid_env.MAX_EPISODE_STEPS
+    assert spec.max_episode_steps is None and not spec.order_enforce  # (the env's own rules)
     restored = EnvSpec.from_json(spec.to_json())
     assert restored == spec
     remade = gym.make(restored)
@@ -153,13 +154,17 @@ def test_spec_round_trips_through_json_and_remakes_the_env(env_id):
 
 
 @pytest.mark.parametrize("env_id", IDS)
-def test_make_applies_the_standard_wrappers(env_id):
+def test_make_applies_the_passive_checker_and_the_env_enforces_the_order(env_id):
+    """``gym.make`` wraps in the passive checker only: the env's own time limit (seconds) is the one
+    that ends episodes in time, and the env itself refuses ``step`` and ``render`` before a reset,
+    as ``OrderEnforcing`` would."""
     env = gym.make(env_id)
-    assert isinstance(env, gym.wrappers.TimeLimit)
-    names = {type(w).__name__ for w in _wrapper_chain(env)}
-    assert {"TimeLimit", "OrderEnforcing", "PassiveEnvChecker"} <= names
+    names = [type(w).__name__ for w in _wrapper_chain(env)]
+    assert names == ["PassiveEnvChecker"]
     with pytest.raises(gym.error.ResetNeeded):
         gym.make(env_id).step(env.action_space.sample())
+    with pytest.raises(gym.error.ResetNeeded):
+        gym.make(env_id, render_mode="rgb_array").render()
     assert gym.make(env_id, disable_env_checker=True).unwrapped.render_mode is None
 
 

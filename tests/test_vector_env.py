@@ -6,7 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import vision_avoid_env
-from vision_avoid_env import MAX_EPISODE_STEPS, VisionAvoidVectorEnv
+from vision_avoid_env import VisionAvoidVectorEnv
 from vision_avoid_env.paths import Path
 
 #: Short episodes (12 % of the nominal time, a 3 m corridor) so that autoresets happen often.
@@ -101,7 +101,7 @@ def test_make_vec_builds_the_batched_env(env_id):
     env = gym.make_vec(env_id, num_envs=3)
     assert isinstance(env, VisionAvoidVectorEnv)
     assert env.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
-    assert env.max_episode_steps == MAX_EPISODE_STEPS
+    assert env.max_episode_steps is None  # the env's own time limit (seconds) ends episodes
     single = gym.make(env_id)
     assert env.single_observation_space == single.observation_space
     assert env.observation_space["camera"].shape == (3, *single.observation_space["camera"].shape)

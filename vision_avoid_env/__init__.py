@@ -3,8 +3,9 @@
 Importing the package registers ``VisionAvoid-v0`` (procedural scenarios) and ``VisionAvoidPaper-v0``
 (the paper's Sec. IV scenario), and ``VisionAvoid-Level0-v0`` ... ``VisionAvoid-Level3-v0`` (the
 difficulty levels, the suites ``level-0`` ... ``level-3``). All accept nested config overrides through
-``gym.make``;
-``gym.make_vec(id, num_envs=N)`` gives the natively batched :class:`VisionAvoidVectorEnv`.
+``gym.make`` (which adds no ``TimeLimit`` of a fixed step count: the env's own time limit, in
+seconds, ends episodes); ``gym.make_vec(id, num_envs=N)`` gives the natively batched
+:class:`VisionAvoidVectorEnv`.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -35,8 +36,6 @@ ENV_IDS = {
     "VisionAvoid-v0": {},
     "VisionAvoidPaper-v0": {"scenario": {"kind": "paper"}},
 }
-#: A safety cap on steps; the env's own time limit (seconds, ``task.time_limit_factor``) ends episodes.
-MAX_EPISODE_STEPS = 20_000
 
 # ---- difficulty levels: one definition, the suites file's ``level-<k>`` entries ----------------------
 #: Suites named ``level-<k>`` in the suites file are the difficulty levels; each is also registered as
@@ -73,6 +72,10 @@ for _env_id, _overrides in ENV_IDS.items():
             id=_env_id,
             entry_point="vision_avoid_env.env:VisionAvoidEnv",
             vector_entry_point="vision_avoid_env.vector_env:VisionAvoidVectorEnv",
-            max_episode_steps=MAX_EPISODE_STEPS,
+            # The env's own time limit (seconds, ``task.time_limit_factor``) is the one rule that
+            # ends episodes in time, and the env enforces reset-before-step itself (so that a
+            # set_state needs no reset): gym.make adds neither TimeLimit nor OrderEnforcing.
+            max_episode_steps=None,
+            order_enforce=False,
             kwargs=_overrides,
         )

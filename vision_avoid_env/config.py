@@ -12,10 +12,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
+
+import numpy as np
 
 
 class ConfigError(ValueError):
@@ -270,6 +273,12 @@ def _merge(base: dict, overrides: Mapping, prefix: str = "") -> dict:
     return out
 
 
+#: Python and numpy scalar types a config value may have (``np.float32(0.05)`` is a number).
+_BOOLS = (bool, np.bool_)
+_INTEGERS = (int, np.integer)
+_NUMBERS = (int, float, np.integer, np.floating)
+
+
 def _check_value(name: str, f: dataclasses.Field, value):
     """Type- and range-check one leaf value; return it converted to the field's type."""
     kind = (
@@ -279,19 +288,19 @@ def _check_value(name: str, f: dataclasses.Field, value):
     )
     meta = f.metadata
     if kind is bool:
-        if not isinstance(value, bool):
+        if not isinstance(value, _BOOLS):
             raise ConfigError(f"config key '{name}' must be true or false, got {value!r}")
-        return value
+        return bool(value)
     if kind is str:
-        if value not in meta["choices"]:
+        if not isinstance(value, str) or value not in meta["choices"]:
             raise ConfigError(
                 f"config key '{name}' must be one of {list(meta['choices'])}, got {value!r}"
             )
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return str(value)
+    if isinstance(value, _BOOLS) or not isinstance(value, _NUMBERS):
         raise ConfigError(f"config key '{name}' must be a number ({meta['unit']}), got {value!r}")
     if kind is int:
-        if isinstance(value, float) and not value.is_integer():
+        if not isinstance(value, _INTEGERS) and not float(value).is_integer():
             raise ConfigError(f"config key '{name}' must be an integer, got {value!r}")
         value = int(value)
     else:
@@ -375,14 +384,26 @@ def _check_consistency(cfg: EnvConfig) -> None:
             raise ConfigError(message)
 
 
-def make_config(overrides: Mapping | EnvConfig | None = None, **kwargs) -> EnvConfig:
+def make_config(
+    overrides: Mapping | EnvConfig | str | os.PathLike | None = None, **kwargs
+) -> EnvConfig:
     """Validated :class:`EnvConfig` from defaults plus nested overrides (dicts or keyword arguments).
+
+    ``overrides`` may also be a preset name or the path of a YAML file (what :func:`load_config`
+    reads), so ``gym.make(id, config="paper")`` and ``config="my.yaml"`` work.
 
     >>> make_config(camera={"sensor_range": 6.0}).camera.sensor_range
     6.0
     """
+    if isinstance(overrides, (str, os.PathLike)):
+        overrides = load_config(overrides)
     if isinstance(overrides, EnvConfig):
         overrides = overrides.to_dict()
+    elif overrides is not None and not isinstance(overrides, Mapping):
+        raise ConfigError(
+            "config must be an EnvConfig, a mapping of overrides, a preset name "
+            f"({', '.join(preset_names())}) or the path of a YAML file, got {type(overrides).__name__}"
+        )
     merged = _merge(EnvConfig().to_dict(), dict(overrides or {}))
     merged = _merge(merged, kwargs)
     cfg = _build(EnvConfig, merged)

@@ -44,8 +44,10 @@ class VisionAvoidEnv(gym.Env):
     | 0 | speed | ``v = v_min + (a0 + 1) (v_max - v_min) / 2`` | 0 to 2 m/s |
     | 1 | yaw rate | ``r = a1 r_max`` | -1.5 to 1.5 rad/s |
 
-    Actions outside ``[-1, 1]`` are clipped; NaN or infinite actions raise ``ValueError`` and leave the
-    state unchanged.
+    Actions outside ``[-1, 1]`` are clipped. An action must be two real numbers of shape ``(2,)`` (an
+    array of integers or floats, or a sequence of two numbers): any other shape (``(1, 2)``,
+    ``(2, 1)``), strings, complex or object arrays, NaN or infinite values raise a one-line
+    ``ValueError`` and leave the state unchanged.
 
     ## Observation Space
 
@@ -85,13 +87,23 @@ class VisionAvoidEnv(gym.Env):
     from ``np_random`` at every reset (deterministic for a seed); ``VisionAvoidPaper-v0`` uses the
     paper's Sec. IV scenario. ``reset(options={"scenario": ...})`` accepts a :class:`Scenario`, or a
     mapping with ``waypoints`` (list of ``(x, y, psi[, kappa])``), ``centres`` and ``radii``; and
-    ``options={"start_pose": (x, y, psi)}`` moves the start.
+    ``options={"start_pose": (x, y, psi)}`` moves the start. A start (the path's or ``start_pose``)
+    whose robot disc touches an obstacle, or that lies within ``goal_tolerance`` of the goal (a
+    closed path), is refused with a one-line ``ValueError``: such an episode would end at its first
+    step.
 
     ## Episode End
 
     Terminates on collision (robot disc of radius ``robot.radius`` touches an obstacle) or when the
     robot is within ``goal_tolerance`` of the path's end (success). Truncates when the time exceeds
     ``time_limit_factor * length / nominal_speed`` or the cross-track error exceeds ``corridor``.
+    That time limit is the only one: ``gym.make`` adds no ``TimeLimit`` wrapper of a fixed number of
+    steps (which would cut episodes short for a small ``dt``), and a snapshot (:meth:`get_state`)
+    holds the step count with the rest of the state.
+    After an episode has ended (``terminated`` or ``truncated``), ``step`` raises
+    :class:`gymnasium.error.ResetNeeded` until ``reset`` (as before the first reset): an ended episode
+    does not go on paying rewards. The env enforces this order itself, so ``gym.make`` adds no
+    ``OrderEnforcing`` wrapper either (a :meth:`set_state` on a never-reset env is ready to step).
     ``info`` carries ``is_success``, ``collision``, ``cost``, ``clearance`` (m to the nearest obstacle
     surface, robot disc excluded), ``cross_track_error``, ``progress``, ``time`` and ``rewards``; ``reset``
     puts the prescribed :class:`~vision_avoid_env.paths.Path` in ``info["path"]``.
@@ -148,6 +160,8 @@ class VisionAvoidEnv(gym.Env):
         self._n_obstacles = 0
         self._trail: list[tuple[float, float]] = []
         self._renderer = None
+        #: Why ``step`` must wait for a reset (before the first one, after an episode ended), or None.
+        self._reset_needed: str | None = _NOT_RESET
 
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: Mapping | None = None):
@@ -171,14 +185,15 @@ class VisionAvoidEnv(gym.Env):
         info["path"] = self.scenario.path
         info["scenario"] = self.scenario.name
         info["oversize"] = self.scenario.oversize
+        self._reset_needed = None
         if self.render_mode == "human":
             self.render()
         return self._observation(), info
 
     def step(self, action):
         """Advance one step ``dt`` with the (normalised) action held over it."""
-        if self.scenario is None:
-            raise RuntimeError("call reset() before step()")
+        if self._reset_needed is not None:
+            raise gym.error.ResetNeeded(self._reset_needed)
         a = self._action
         a[0] = _action_values(action)
         sim = self._sim
@@ -190,6 +205,8 @@ class VisionAvoidEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         terminated, truncated = flags[L.TERMINATED], flags[L.TRUNCATED]
+        if terminated or truncated:
+            self._reset_needed = _ENDED
         return self._observation(), outcome[L.REWARD], terminated, truncated, info
 
     @property
@@ -237,43 +254,47 @@ class VisionAvoidEnv(gym.Env):
                 "render() called without a render_mode; pass render_mode='rgb_array' or 'human'"
             )
             return None
-        from .render import Renderer, View
+        if self.scenario is None:
+            raise gym.error.ResetNeeded(_NOT_RESET.replace("step()", "render()"))
+        from .render import Renderer, episode_view
 
         if self._renderer is None:
             self._renderer = Renderer(self.render_mode, self.metadata["render_fps"])
-        sim = self._sim
-        pose = sim.pose[0]
-        a = self._split[0]
-        view = View(
-            config=self.config,
-            scenario=self.scenario,
-            danger_radii=self._obstacles["danger_radii"],
-            trail=self._trail,
-            pose=self.pose,
-            time=self.time,
-            progress=pose[L.S] / pose[L.LENGTH],
-            camera_rows=sim.obs[0, :a].reshape(-1, 5),
-            slot_obstacle=sim.slot_obstacle[0],
+        return self._renderer.draw(
+            episode_view(self._sim, 0, self.config, self.scenario, self._trail)
         )
-        return self._renderer.draw(view)
 
     # ------------------------------------------------------------------ save and restore
+    def __getstate__(self) -> dict:
+        """What ``pickle`` and ``copy.deepcopy`` copy: everything but the renderer (a window or
+        drawing surfaces; the copy opens its own at its first ``render``)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_renderer"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._renderer = None
+
     def get_state(self) -> bytes:
-        """A snapshot of the whole simulation (pose, time, scenario, camera, drop-out and track-slot
-        state, the random generator): :meth:`set_state` on it continues bit for bit from here."""
-        return pickle.dumps({k: v for k, v in self.__dict__.items() if k != "_renderer"})
+        """A snapshot of the whole simulation (pose, time, step count, scenario, camera, drop-out
+        and track-slot state, the random generator, whether a reset is needed): :meth:`set_state` on
+        it continues bit for bit from here.
+
+        The snapshot is a pickle: give :meth:`set_state` only bytes you produced (unpickling
+        untrusted bytes can run arbitrary code).
+        """
+        return pickle.dumps({k: v for k, v in self.__dict__.items() if k not in _NOT_IN_SNAPSHOT})
 
     def set_state(self, state: bytes) -> None:
-        """Restore a snapshot of :meth:`get_state` (of an env with the same configuration)."""
+        """Restore a snapshot of :meth:`get_state` (of an env with the same configuration); this
+        env keeps its own ``render_mode``, renderer and ``spec``. ``state`` is unpickled: trusted
+        bytes only."""
         try:
             saved = pickle.loads(state)
         except Exception as exc:  # noqa: BLE001 - any unpickling failure is one bad-input error
             raise ValueError(f"not an env state snapshot ({type(exc).__name__})") from None
         if not isinstance(saved, dict) or saved.get("config") != self.config:
             raise ValueError("the snapshot is of an env with another configuration")
-        renderer = self._renderer
         self.__dict__.update(saved)
-        self._renderer = renderer
 
     def close(self):
         if self._renderer is not None:
@@ -292,6 +313,11 @@ def observation_space(cfg: EnvConfig) -> spaces.Dict:
 
 
 _REWARD_TERMS = L.REWARD_TERMS
+#: Why ``step`` refuses before the first reset, and after an episode ended.
+_NOT_RESET = "call reset() before step()"
+_ENDED = "the episode has ended (terminated or truncated): call reset() before step()"
+#: Attributes a :meth:`VisionAvoidEnv.get_state` snapshot leaves out: the env's own, not the episode's.
+_NOT_IN_SNAPSHOT = frozenset({"_renderer", "render_mode", "spec"})
 
 
 class StepInfo(dict):
@@ -415,14 +441,23 @@ def _read_only(values) -> np.ndarray:
     return out
 
 
+#: dtype kinds of a real-valued action: signed and unsigned integers, floats.
+_REAL_KINDS = frozenset("iuf")
+
+
 def _action_values(action) -> tuple[float, float]:
     """The two entries of an action as floats (the core clips them to [-1, 1] and refuses
-    non-finite ones); ValueError unless two numbers."""
-    if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind == "f":
-        a0, a1 = action.tolist()  # the common case, without a conversion to float64 first
-    else:
-        a = np.asarray(action, dtype=float)
-        if a.size != 2:
-            raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
-        a0, a1 = a.reshape(2).tolist()
+    non-finite ones); a one-line ValueError unless real numbers of shape (2,), the shape and
+    dtype rules of ``Box.contains`` without its bounds (out-of-range values are clipped)."""
+    if type(action) is not np.ndarray:
+        try:
+            action = np.asarray(action)
+        except (TypeError, ValueError):  # ragged sequences
+            action = np.asarray(action, dtype=object)
+    if action.shape != (2,) or action.dtype.kind not in _REAL_KINDS:
+        raise ValueError(
+            f"an action is 2 real numbers of shape (2,), got shape {action.shape} of "
+            f"dtype {action.dtype}"
+        )
+    a0, a1 = action.tolist()
     return a0, a1

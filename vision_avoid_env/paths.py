@@ -24,6 +24,10 @@ DEFAULT_DS = 0.02
 #: are found by linear inversion of ``S(u)`` between nodes about ``ds`` apart (a table point lies
 #: within ~5e-6 m of its arclength label on the procedural paths; 1 mm is the requirement).
 _NODES_PER_DS = 1
+#: Largest heading change between neighbouring table points (rad) of a path without a cusp: where
+#: the tangent reverses, the heading jumps by about pi within one spacing ``ds``, and no path a robot
+#: can follow turns by 90 degrees within a few centimetres.
+_CUSP_TURN = 0.5 * math.pi
 #: Factors turning quintic coefficients (powers 0..5) into those of the first and second derivative.
 _D1 = np.arange(1.0, 6.0)
 _D2 = np.arange(2.0, 6.0) * np.arange(1.0, 5.0)
@@ -130,6 +134,19 @@ def _unwrap(angles: np.ndarray) -> np.ndarray:
     return np.concatenate((angles[:1], angles[0] + np.cumsum(steps)))
 
 
+def _check_no_cusp(psi: np.ndarray, ds: float) -> None:
+    """One-line ValueError if the unwrapped table heading ``psi`` jumps by more than
+    :data:`_CUSP_TURN` between neighbours (spacing ``ds``, m): the curve reverses there (a cusp the
+    tangent passes through between two samples, which a zero-speed test at the samples misses)."""
+    turns = np.abs(psi[1:] - psi[:-1])
+    k = int(turns.argmax())
+    if turns[k] > _CUSP_TURN:
+        raise ValueError(
+            f"the waypoints give a path with a cusp (its heading jumps by "
+            f"{math.degrees(turns[k]):.0f} deg at s = {k * ds:.2f} m): move or reorient them"
+        )
+
+
 class Path:
     """A planar path tabulated on a uniform arclength grid ``s_k = k ds``, ``k = 0..N-1``.
 
@@ -212,6 +229,7 @@ class Path:
         x, y, dx, dy, ddx, ddy = tabulate(coeffs, starts, s_nodes, u[::2].copy(), grid)
         speed2 = dx * dx + dy * dy
         psi = _unwrap(np.arctan2(dy, dx))
+        _check_no_cusp(psi, step)
         kappa = (dx * ddy - dy * ddx) / (speed2 * np.sqrt(speed2))
         return cls(x, y, psi, kappa, ds=step)
 

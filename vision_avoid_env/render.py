@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .core import layout as L
+
 WIDTH, HEIGHT, STRIP = 800, 560, 90
 _BG, _PATH, _TRAIL = (250, 250, 247), (150, 150, 150), (40, 90, 200)
 _OBSTACLE, _DANGER, _SEEN = (70, 70, 70), (220, 80, 80), (40, 170, 60)
@@ -40,6 +42,25 @@ class View:
     progress: float  # fraction of the path's length
     camera_rows: np.ndarray  # (n_slots, 5): s, alpha, beta, time_since_seen, track_age
     slot_obstacle: np.ndarray  # obstacle of each slot, -1 for a free slot
+
+
+def episode_view(sim, i: int, config, scenario, trail: list) -> View:
+    """The :class:`View` of episode ``i`` of a :class:`~vision_avoid_env.core.batch.EpisodeBatch`
+    ``sim`` (the single env's one episode, or a sub-env of the vector env), whose ``scenario`` and
+    robot ``trail`` the front end keeps."""
+    pose = sim.pose[i]
+    n_camera = 5 * config.camera.n_slots
+    return View(
+        config=config,
+        scenario=scenario,
+        danger_radii=np.asarray(scenario.radii, dtype=float) + config.task.safety_distance,
+        trail=trail,
+        pose=(pose[L.X].item(), pose[L.Y].item(), pose[L.PSI].item()),
+        time=pose[L.T].item(),
+        progress=(pose[L.S] / pose[L.LENGTH]).item(),
+        camera_rows=sim.obs[i, :n_camera].reshape(-1, 5),
+        slot_obstacle=sim.slot_obstacle[i],
+    )
 
 
 class Renderer:

@@ -68,15 +68,35 @@ class Scenario:
         if np.any(gaps < 0.0):
             i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
             raise ValueError(f"scenario obstacles {i} and {j} overlap: give disjoint obstacles")
-        start, goal = self.path.start, self.path.end
-        if np.any(np.hypot(c[:, 0] - start.x, c[:, 1] - start.y) <= r + robot_radius):
-            raise ValueError(
-                "the robot would start on an obstacle: move the path start or the obstacle"
-            )
+        goal = self.path.end
         if np.any(
             np.hypot(c[:, 0] - goal.x, c[:, 1] - goal.y) <= r + robot_radius + goal_tolerance
         ):
             raise ValueError("the path's goal lies on an obstacle: the goal must be reachable")
+        self.check_start(None, robot_radius, goal_tolerance)
+
+    def check_start(
+        self, start: tuple[float, float] | None, robot_radius: float, goal_tolerance: float
+    ) -> None:
+        """Reject a start position ``(x, y)`` (m; None: the path's start) where the episode would
+        end at its first step, with a one-line ValueError: the robot disc touching an obstacle
+        (a collision), or within ``goal_tolerance`` of the goal (a success without a move, as on a
+        closed path whose start is its goal)."""
+        x, y = (self.path.start.x, self.path.start.y) if start is None else start[:2]
+        where = "the path's start" if start is None else f"start_pose ({x:g}, {y:g})"
+        c, r = np.asarray(self.centres, dtype=float).reshape(-1, 2), np.asarray(self.radii)
+        touching = np.flatnonzero(np.hypot(c[:, 0] - x, c[:, 1] - y) <= r + robot_radius)
+        if touching.size:
+            raise ValueError(
+                f"the robot would start on an obstacle (obstacle {touching[0]}) at {where}: move "
+                "the start or the obstacle"
+            )
+        goal = self.path.end
+        if math.hypot(goal.x - x, goal.y - y) <= goal_tolerance:
+            raise ValueError(
+                f"{where} lies within goal_tolerance ({goal_tolerance:g} m) of the goal (a closed "
+                "path?): the episode would succeed without a move"
+            )
 
 
 @lru_cache(maxsize=8)
@@ -193,7 +213,8 @@ def episode_start(options: Mapping, cfg: EnvConfig, rng: np.random.Generator):
 
     Returns ``(scenario, start_pose)``: the scenario of ``options["scenario"]`` (validated), else
     the config's (the paper's, or one drawn from ``rng``); ``start_pose`` ``(x, y, psi)`` floats or
-    None for the path start. Bad options raise a one-line ValueError.
+    None for the path start. Bad options raise a one-line ValueError, and so does a start where
+    the episode would end at once (:meth:`Scenario.check_start`).
     """
     unknown = set(options) - set(RESET_OPTIONS)
     if unknown:
@@ -208,7 +229,10 @@ def episode_start(options: Mapping, cfg: EnvConfig, rng: np.random.Generator):
         scenario = _scenario_of(spec, cfg.task.l_max)
         scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
     start = options.get("start_pose")
-    return scenario, None if start is None else _start_pose(start)
+    start = None if start is None else _start_pose(start)
+    if start is not None:  # (a scenario's own start is checked by validate, or clear by design)
+        scenario.check_start(start, cfg.robot.radius, cfg.task.goal_tolerance)
+    return scenario, start
 
 
 def _scenario_of(spec, l_max: float) -> Scenario:
