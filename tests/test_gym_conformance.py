@@ -1,7 +1,10 @@
 """Gymnasium's generic env tests (its ``tests/envs``: ``test_envs.py``, ``test_env_spec.py``,
 ``test_make.py``), rewritten for both registered ids: the env checker without unexpected warnings,
 determinism rollouts, pickling, ``check_environments_match``, spec round trips and re-making an env
-from its spec. Single envs only; the vector API has its own tests."""
+from its spec. Then its ``tests/vector`` (``test_autoreset_mode.py``, ``test_sync_vector_env.py``,
+``test_vector_env.py``) for the default vector env of ``gym.make_vec``: each autoreset mode
+(``DISABLED`` included) and partial resets step for step against ``SyncVectorEnv`` of single envs,
+seed tuples, attribute access and rendering."""
 
 import pickle
 import warnings
@@ -12,6 +15,7 @@ import pytest
 from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.utils.env_match import check_environments_match
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from vision_avoid_env import ENV_IDS
 
@@ -172,3 +176,182 @@ def _wrapper_chain(env):
     while isinstance(env, gym.Wrapper):
         yield env
         env = env.env
+
+
+# ---- the vector env (Gymnasium's tests/vector) -----------------------------------------------------
+VECTOR_ID = "VisionAvoid-v0"
+N_SUB = 3
+#: Short episodes, so that every rollout below crosses several episode ends.
+SHORT = {"task": {"time_limit_factor": 0.02}}
+#: Step info keys both vector envs report (SyncVectorEnv's single envs add more).
+COMMON_INFO = ("is_success", "collision", "cost", "clearance", "cross_track_error", "progress")
+
+
+def _pair(mode, **kwargs):
+    """The batched vector env and SyncVectorEnv of single envs, same config and autoreset mode."""
+    ours = gym.make_vec(VECTOR_ID, num_envs=N_SUB, autoreset_mode=mode, **SHORT, **kwargs)
+    theirs = SyncVectorEnv(
+        [lambda: gym.make(VECTOR_ID, **SHORT, **kwargs)] * N_SUB, autoreset_mode=mode
+    )
+    return ours, theirs
+
+
+def _assert_same_step_infos(a, b):
+    for key in COMMON_INFO:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+        np.testing.assert_array_equal(a[f"_{key}"], b[f"_{key}"], err_msg=key)
+
+
+@pytest.mark.parametrize("mode", list(AutoresetMode), ids=lambda m: m.name)
+def test_autoreset_modes_match_sync_vector_env(mode):
+    """Gymnasium's ``test_autoreset_mode.py``: a rollout across episode ends gives what
+    ``SyncVectorEnv`` of single envs gives, in each mode; under ``DISABLED`` the ended sub-envs are
+    reset by the caller with a ``reset_mask`` (partial resets), and a new seed for one of them."""
+    ours, theirs = _pair(mode)
+    assert ours.metadata["autoreset_mode"] is mode
+    assert data_equivalence(ours.reset(seed=SEED)[0], theirs.reset(seed=SEED)[0], exact=True)
+    theirs.action_space.seed(SEED)
+    ends = 0
+    for step in range(120):
+        actions = theirs.action_space.sample()
+        obs_a, rew_a, term_a, trunc_a, info_a = ours.step(actions)
+        obs_b, rew_b, term_b, trunc_b, info_b = theirs.step(actions)
+        assert data_equivalence(obs_a, obs_b, exact=True), step
+        assert data_equivalence((rew_a, term_a, trunc_a), (rew_b, term_b, trunc_b), exact=True)
+        _assert_same_step_infos(info_a, info_b)
+        ended = term_a | trunc_a
+        ends += int(ended.sum())
+        if mode is AutoresetMode.SAME_STEP and ended.any():
+            np.testing.assert_array_equal(info_a["_final_obs"], info_b["_final_obs"])
+            for i in np.flatnonzero(ended):
+                assert data_equivalence(info_a["final_obs"][i], info_b["final_obs"][i], exact=True)
+        if mode is AutoresetMode.DISABLED and ended.any():
+            seeds = [100 + step if i == 0 else None for i in range(N_SUB)]
+            options = {"reset_mask": ended}
+            obs_a, info_a = ours.reset(seed=seeds, options=options)
+            obs_b, info_b = theirs.reset(seed=seeds, options=dict(options))
+            assert data_equivalence(obs_a, obs_b, exact=True)
+            np.testing.assert_array_equal(info_a["_path"], info_b["_path"])
+            assert ours.np_random_seed == theirs.np_random_seed
+    assert ends >= 2 * N_SUB
+    ours.close()
+    theirs.close()
+
+
+def test_disabled_autoreset_refuses_a_step_with_an_ended_sub_env():
+    env = gym.make_vec(VECTOR_ID, num_envs=2, autoreset_mode=AutoresetMode.DISABLED, **SHORT)
+    env.reset(seed=SEED)
+    ended = np.zeros(2, dtype=bool)
+    while not ended.any():
+        _, _, term, trunc, _ = env.step(np.ones((2, 2), dtype=np.float32))
+        ended = term | trunc
+    with pytest.raises(gym.error.ResetNeeded, match=r"sub-env\(s\) \[.*\] ended: reset them"):
+        env.step(np.ones((2, 2), dtype=np.float32))
+    env.reset(options={"reset_mask": ended})
+    env.step(np.ones((2, 2), dtype=np.float32))
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_a_partial_reset_leaves_the_other_sub_envs_as_they_were(mode):
+    ours, theirs = _pair(mode)
+    ours.reset(seed=SEED)
+    theirs.reset(seed=SEED)
+    actions = np.tile(np.array([0.5, 0.1], dtype=np.float32), (N_SUB, 1))
+    for _ in range(5):
+        ours.step(actions)
+        theirs.step(actions)
+    mask = np.array([False, True, False])
+    obs_a, info_a = ours.reset(seed=[None, 42, None], options={"reset_mask": mask})
+    obs_b, info_b = theirs.reset(seed=[None, 42, None], options={"reset_mask": mask.copy()})
+    assert data_equivalence(obs_a, obs_b, exact=True)
+    np.testing.assert_array_equal(info_a["_path"], mask)
+    assert ours.np_random_seed == theirs.np_random_seed == (SEED, 42, SEED + 2)
+    for _ in range(5):
+        assert data_equivalence(ours.step(actions)[:4], theirs.step(actions)[:4], exact=True)
+
+
+def test_reset_masks_that_select_nothing_or_are_malformed_get_a_clear_message():
+    env = gym.make_vec(VECTOR_ID, num_envs=2)
+    env.reset(seed=SEED)
+    with pytest.raises(ValueError, match="selects no sub-env"):
+        env.reset(options={"reset_mask": np.zeros(2, dtype=bool)})
+    with pytest.raises(ValueError, match=r"bool array of shape \(2,\), got int64 of shape \(2,\)"):
+        env.reset(options={"reset_mask": np.array([1, 0])})
+    with pytest.raises(ValueError, match=r"shape \(2,\), got bool of shape \(3,\)"):
+        env.reset(options={"reset_mask": np.ones(3, dtype=bool)})
+
+
+def test_np_random_seed_is_a_tuple_per_sub_env_as_sync_vector_envs():
+    ours, theirs = _pair(AutoresetMode.NEXT_STEP)
+    assert ours.np_random_seed == (None,) * N_SUB  # before any reset
+    for seed in (7, [3, 1, 4]):
+        ours.reset(seed=seed)
+        theirs.reset(seed=seed)
+        assert ours.np_random_seed == theirs.np_random_seed
+        assert isinstance(ours.np_random_seed, tuple)
+        assert [g.bit_generator.state for g in ours.np_random] == [
+            g.bit_generator.state for g in theirs.np_random
+        ]
+    ours.reset()  # unseeded: each sub-env keeps its generator, and so its seed
+    assert ours.np_random_seed == (3, 1, 4)
+
+
+def test_attributes_read_like_sync_vector_envs():
+    ours, theirs = _pair(AutoresetMode.NEXT_STEP)
+    for name in ("render_mode", "dt", "config", "observation_space", "action_space"):
+        assert ours.get_attr(name) == theirs.get_attr(name), name
+        assert ours.call(name) == theirs.call(name), name
+    ours.reset(seed=SEED)
+    theirs.reset(seed=SEED)
+    for mine, single in zip(ours.get_attr("scenario"), theirs.get_attr("unwrapped"), strict=True):
+        assert mine.path == single.scenario.path
+        np.testing.assert_array_equal(mine.centres, single.scenario.centres)
+    assert ours.get_attr("np_random_seed") == theirs.get_attr("np_random_seed")
+    with pytest.raises(AttributeError, match="no attribute 'velocity'"):
+        ours.get_attr("velocity")
+    with pytest.raises(TypeError, match="takes no arguments"):
+        ours.call("dt", 1)
+    with pytest.raises(AttributeError, match="only 'render_mode' can be set"):
+        ours.set_attr("dt", 0.1)
+    with pytest.raises(ValueError, match="equal ones"):
+        ours.set_attr("render_mode", [None, "rgb_array", None])
+    ours.set_attr("render_mode", "rgb_array")
+    assert ours.get_attr("render_mode") == ("rgb_array",) * N_SUB
+
+
+def test_render_gives_the_single_envs_frames():
+    """``render_mode="rgb_array"``: the first ``render_envs`` sub-envs' frames, each the single
+    env's frame of that episode (trail included); ``call("render")`` the same."""
+    ours = gym.make_vec(VECTOR_ID, num_envs=N_SUB, render_mode="rgb_array", render_envs=2)
+    theirs = SyncVectorEnv(
+        [lambda: gym.make(VECTOR_ID, render_mode="rgb_array")] * N_SUB, copy=False
+    )
+    assert ours.metadata["render_fps"] == gym.make(VECTOR_ID).metadata["render_fps"]
+    with pytest.raises(gym.error.ResetNeeded):
+        ours.render()
+    ours.reset(seed=SEED)
+    theirs.reset(seed=SEED)
+    actions = np.tile(np.array([1.0, 0.3], dtype=np.float32), (N_SUB, 1))
+    for _ in range(10):
+        ours.step(actions)
+        theirs.step(actions)
+    frames, expected = ours.render(), theirs.render()
+    assert isinstance(frames, tuple) and len(frames) == 2
+    for frame, single in zip(frames, expected[:2], strict=True):
+        assert frame.shape == single.shape and frame.dtype == np.uint8
+        np.testing.assert_array_equal(frame, single)
+    assert not np.array_equal(frames[0], frames[1])
+    np.testing.assert_array_equal(ours.call("render")[0], frames[0])
+    ours.close()
+    theirs.close()
+
+
+def test_render_without_a_mode_warns_and_bad_render_arguments_are_refused():
+    env = gym.make_vec(VECTOR_ID, num_envs=2)
+    env.reset(seed=SEED)
+    with pytest.warns(UserWarning, match="without a render_mode"):
+        assert env.render() is None
+    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+        gym.make_vec(VECTOR_ID, num_envs=2, render_mode="human")
+    with pytest.raises(ValueError, match="render_envs must be an integer from 1 to num_envs"):
+        gym.make_vec(VECTOR_ID, num_envs=2, render_mode="rgb_array", render_envs=3)

@@ -184,10 +184,12 @@ def test_observations_are_fresh_and_errors_are_clear():
         env.step(np.zeros((3, 2)))
     with pytest.raises(ValueError, match="finite"):
         env.step(np.array([[0.0, np.nan], [0.0, 0.0]]))
-    with pytest.raises(ValueError, match="render"):
-        VisionAvoidVectorEnv(2, render_mode="rgb_array")
+    with pytest.raises(ValueError, match="actions must be real numbers"):
+        env.step(np.array([["1", "0"], ["0", "0"]]))
+    with pytest.raises(ValueError, match="render_mode"):
+        VisionAvoidVectorEnv(2, render_mode="human")
     with pytest.raises(ValueError, match="autoreset_mode"):
-        VisionAvoidVectorEnv(2, autoreset_mode=AutoresetMode.DISABLED)
+        VisionAvoidVectorEnv(2, autoreset_mode="sometimes")
     with pytest.raises(ValueError, match="reset_mask"):
         env.reset(options={"reset_mask": np.zeros(2, dtype=bool)})
 

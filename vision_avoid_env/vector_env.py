@@ -53,8 +53,29 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
     observation; the next step resets it (its action is ignored) and returns the first observation
     with reward 0. ``SAME_STEP``: the sub-env resets within the step that ends it; the returned
     observation is the new episode's first and ``info["final_obs"]`` / ``info["final_info"]`` hold
-    the last (as :class:`gymnasium.vector.SyncVectorEnv` does). ``max_episode_steps`` truncates like
-    ``gym.make``'s ``TimeLimit`` wrapper.
+    the last (as :class:`gymnasium.vector.SyncVectorEnv` does). ``DISABLED``: nothing resets by
+    itself; reset the ended sub-envs with ``reset(options={"reset_mask": terminated | truncated})``
+    before the next step (a step with an ended sub-env raises
+    :class:`gymnasium.error.ResetNeeded`). In every mode ``reset_mask`` resets only the sub-envs it
+    selects (partial resets); the others keep their episodes, and a mask that selects none is
+    refused. ``max_episode_steps`` (none by default: the env's own time limit, in seconds, ends
+    episodes) truncates after that many steps, as Gymnasium's ``TimeLimit`` wrapper.
+
+    ## Seeds and attributes
+
+    :attr:`np_random_seed` and :attr:`np_random` are tuples with one entry per sub-env (as
+    ``SyncVectorEnv``'s). :meth:`get_attr` gives a tuple of a sub-env attribute per sub-env
+    (``config``, ``dt``, ``observation_space``, ``action_space``, ``render_mode``, ``spec``,
+    ``scenario``, ``np_random``, ``np_random_seed``), :meth:`call` the same (or the frames for
+    ``"render"``); :meth:`set_attr` sets ``render_mode``, the one attribute the sub-envs can change
+    after construction (they share one config and one compiled core: make another env for
+    another config).
+
+    ## Rendering
+
+    ``render_mode="rgb_array"``: :meth:`render` returns a tuple of ``render_envs`` frames (default
+    1: the first sub-env; up to ``num_envs``), each what the single env draws for that episode
+    (:func:`gymnasium.wrappers.vector.HumanRendering` tiles such a tuple into one window).
 
     ## Info
 
@@ -76,12 +97,11 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
     ## Arguments
 
     ``gym.make_vec("VisionAvoid-v0", num_envs=N, config=None, **overrides)`` (or this class):
-    ``config`` and ``overrides`` as for the single env; ``max_episode_steps`` (``gym.make_vec``
-    passes the registered one); ``autoreset_mode``. Rendering is not supported (render a single
-    env).
+    ``config`` and ``overrides`` as for the single env; ``max_episode_steps``;
+    ``autoreset_mode``; ``render_mode`` (None or ``"rgb_array"``) and ``render_envs``.
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(
         self,
@@ -90,17 +110,22 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         max_episode_steps: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
+        render_envs: int = 1,
         **overrides,
     ):
         if int(num_envs) != num_envs or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if render_mode is not None:
-            raise ValueError("VisionAvoidVectorEnv does not render: render a VisionAvoidEnv")
-        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if int(render_envs) != render_envs or not 1 <= render_envs <= num_envs:
+            raise ValueError(
+                f"render_envs must be an integer from 1 to num_envs ({num_envs}), got {render_envs!r}"
+            )
+        modes = tuple(AutoresetMode)
         mode = next((m for m in modes if autoreset_mode in (m, m.value)), None)
         if mode is None:
             raise ValueError(
-                f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {autoreset_mode!r}"
+                f"autoreset_mode must be NEXT_STEP, SAME_STEP or DISABLED, got {autoreset_mode!r}"
             )
         if max_episode_steps is not None and max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be positive, got {max_episode_steps!r}")
@@ -109,8 +134,13 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self.dt = cfg.dt
         self.max_episode_steps = max_episode_steps
         self.autoreset_mode = mode
-        self.render_mode = None
-        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.render_mode = render_mode
+        self.render_envs = int(render_envs)
+        self.metadata = {
+            **self.metadata,
+            "autoreset_mode": mode,
+            "render_fps": max(1, round(1.0 / cfg.dt)),
+        }
         self.single_observation_space = observation_space(cfg)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, n)
@@ -124,6 +154,9 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self._autoreset = np.zeros(n, dtype=bool)
         self._n_ended = 0  # sub-envs that ended on the last step (NEXT_STEP resets them next)
         self._has_reset = False
+        self._seeds: list[int | None] = [None] * n  # each sub-env's generator's seed
+        self._renderers: list = [None] * self.render_envs
+        self._trails: list[list[tuple[float, float]]] = [[] for _ in range(self.render_envs)]
         #: Episodes loaded since construction (resets and autoresets), and the seconds they took.
         self.episodes_started = 0
         self.start_seconds = 0.0
@@ -136,12 +169,83 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             "dt": self.dt,
             "observation_space": self.single_observation_space,
             "action_space": self.single_action_space,
-            "render_mode": None,
+            "render_mode": self.render_mode,
             "spec": self.spec,
         }
         if name not in known:
             raise AttributeError(f"a VisionAvoid sub-env has no attribute {name!r} to report")
         return known[name]
+
+    #: Attributes :meth:`get_attr` reads per sub-env (the others are the same for all).
+    PER_SUB_ENV = ("scenario", "np_random", "np_random_seed")
+
+    def get_attr(self, name: str) -> tuple:
+        """The attribute ``name`` of every sub-env, a tuple (as ``SyncVectorEnv.get_attr``):
+        :meth:`single_env_attribute`'s, or the per-sub-env ``scenario`` (None before its first
+        reset), ``np_random`` and ``np_random_seed``."""
+        if name in self.PER_SUB_ENV:
+            return {"scenario": tuple(self._scenarios), "np_random": self.np_random}.get(
+                name, self.np_random_seed
+            )
+        return (self.single_env_attribute(name),) * self.num_envs
+
+    def call(self, name: str, *args, **kwargs) -> tuple:
+        """``SyncVectorEnv.call``: ``"render"`` gives :meth:`render`'s frames; an attribute of
+        :meth:`get_attr` (which takes no arguments) gives its values."""
+        if name == "render":
+            return self.render(*args, **kwargs)
+        if args or kwargs:
+            raise TypeError(f"{name!r} is an attribute of the sub-envs and takes no arguments")
+        return self.get_attr(name)
+
+    def set_attr(self, name: str, values) -> None:
+        """Set ``render_mode`` (None or ``"rgb_array"``) of every sub-env: one value, or one per
+        sub-env, all equal (the sub-envs render alike). Nothing else can change after
+        construction."""
+        if name != "render_mode":
+            raise AttributeError(
+                f"cannot set {name!r} of the sub-envs: they share one config and one compiled "
+                "core (make another env); only 'render_mode' can be set"
+            )
+        if isinstance(values, (list, tuple)):
+            if len(values) != self.num_envs or len(set(values)) != 1:
+                raise ValueError(
+                    f"give one render_mode, or {self.num_envs} equal ones, got {values!r}"
+                )
+            values = values[0]
+        if values not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {values!r}")
+        self.render_mode = values
+
+    @property
+    def np_random_seed(self) -> tuple[int | None, ...]:
+        """Each sub-env's seed: the one its generator was made from (at a seeded reset, or drawn
+        from the OS at its first unseeded one); None before its first reset."""
+        return tuple(self._seeds)
+
+    @property
+    def np_random(self) -> tuple[np.random.Generator | None, ...]:
+        """Each sub-env's generator (scenarios, camera noise, drop-outs); None before its first
+        reset."""
+        return tuple(self._sim.rngs)
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """The frames of the first ``render_envs`` sub-envs, (H, W, 3) uint8 each (a tuple, as
+        ``SyncVectorEnv.render``); None with a warning without a ``render_mode``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if not self._has_reset:
+            raise gym.error.ResetNeeded("call reset() before render()")
+        from .render import Renderer, episode_view
+
+        frames = []
+        for i in range(self.render_envs):
+            if self._renderers[i] is None:
+                self._renderers[i] = Renderer(self.render_mode, self.metadata["render_fps"])
+            view = episode_view(self._sim, i, self.config, self._scenarios[i], self._trails[i])
+            frames.append(self._renderers[i].draw(view))
+        return tuple(frames)
 
     @property
     def nbytes(self) -> int:
@@ -164,22 +268,27 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(f"give one seed per sub-env ({n}), got {len(seeds)}")
-        if seed is not None:
-            super().reset(seed=seeds[0])
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if mask is None:
             mask = np.ones(n, dtype=bool)
         else:
             mask = np.asarray(mask)
-            if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
-                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},)")
+            if mask.shape != (n,) or mask.dtype != np.bool_:
+                raise ValueError(
+                    f"options['reset_mask'] must be a bool array of shape ({n},), got "
+                    f"{mask.dtype} of shape {mask.shape}"
+                )
+            if not mask.any():
+                raise ValueError(
+                    "options['reset_mask'] selects no sub-env: set True for each one to reset"
+                )
         if not self._has_reset and not mask.all():
             raise ValueError("the first reset must reset every sub-env (no reset_mask)")
         episodes = np.flatnonzero(mask)
         for i in episodes:
             if seeds[i] is not None or self._sim.rngs[i] is None:
-                self._sim.rngs[i] = seeding.np_random(seeds[i])[0]
+                self._sim.rngs[i], self._seeds[i] = seeding.np_random(seeds[i])
         self._start(episodes, options)
         self._autoreset[mask] = False
         self._n_ended = int(np.count_nonzero(self._autoreset))
@@ -197,9 +306,18 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         """Step every sub-env (``NEXT_STEP``: those that ended last step reset instead)."""
         if not self._has_reset:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(actions, dtype=float)
-        if a.shape != (self.num_envs, 2):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 2), got {a.shape}")
+        if self.autoreset_mode is AutoresetMode.DISABLED and self._n_ended:
+            raise gym.error.ResetNeeded(
+                f"sub-env(s) {np.flatnonzero(self._autoreset).tolist()} ended: reset them "
+                "(options={'reset_mask': ...}) before the next step (autoreset_mode DISABLED)"
+            )
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs, 2) or a.dtype.kind not in "iuf":
+            raise ValueError(
+                f"actions must be real numbers of shape ({self.num_envs}, 2), got shape "
+                f"{a.shape} of dtype {a.dtype}"
+            )
+        a = a.astype(float, copy=False)
         sim = self._sim
         next_step = self.autoreset_mode is AutoresetMode.NEXT_STEP
         resetting = np.flatnonzero(self._autoreset) if next_step and self._n_ended else ()
@@ -209,7 +327,9 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         else:
             sim.step(a)
         infos, rewards, (terminated, truncated, done), n_done = self._step_infos()
-        if next_step:
+        if self.render_mode is not None:
+            self._extend_trails()
+        if self.autoreset_mode is not AutoresetMode.SAME_STEP:  # NEXT_STEP or DISABLED
             if len(resetting):
                 infos.update(self._reset_infos(resetting))
             self._autoreset, self._n_ended = done, n_done
@@ -233,7 +353,10 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         return self._observation(), rewards, terminated, truncated, infos
 
     def close_extras(self, **kwargs):
-        pass
+        for renderer in self._renderers:
+            if renderer is not None:
+                renderer.close()
+        self._renderers = [None] * self.render_envs
 
     # ------------------------------------------------------------------ helpers
     def _start(self, episodes: np.ndarray, options: Mapping) -> None:
@@ -246,8 +369,16 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             sim.load(int(i), sim.rngs[i], scenario, start)
             self._scenarios[i] = scenario
         sim.first_frames(episodes.astype(np.int64))
+        for i in episodes[episodes < self.render_envs]:  # their trails start again
+            self._trails[i] = [tuple(sim.pose[i, [L.X, L.Y]].tolist())]
         self.episodes_started += len(episodes)
         self.start_seconds += time.perf_counter() - t0
+
+    def _extend_trails(self) -> None:
+        """Add the current positions of the rendered sub-envs to their trails."""
+        xy = self._sim.pose[: self.render_envs, [L.X, L.Y]].tolist()
+        for trail, point in zip(self._trails, xy, strict=True):
+            trail.append(tuple(point))
 
     def _observation(self) -> dict[str, np.ndarray]:
         buf = self._sim.obs.copy()
