@@ -221,3 +221,38 @@ def test_set_state_readies_a_never_reset_make_env():
     env.unwrapped.set_state(snapshot)
     got = env.step(np.array([1.0, 0.0], dtype=np.float32))
     assert data_equivalence(got, expected, exact=True)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (
+            {
+                "scenario": {
+                    "max_turn_deg": 90.0,
+                    "segment_length_min": 1.0,
+                    "segment_length_max": 3,
+                }
+            },
+            r"200 attempts \(200 with a path curvier than 0\.4 1/m\): lower scenario\.max_turn_deg",
+        ),
+        (
+            {"scenario": {"gap": 100.0, "n_obstacles_min": 4}},
+            r"danger zones closer than scenario\.gap = 100 m\): lower scenario\.gap",
+        ),
+        (
+            {"task": {"goal_tolerance": 5.0}, "scenario": {"lead_in": 0.0, "lead_out": 0.0}},
+            r"the start or the goal in a danger zone\): raise scenario\.lead_in \(0 m\)",
+        ),
+        (  # km-long paths: it gave up after 200 of them (8 s here); now after 80 km of tables
+            {"scenario": {"n_obstacles_min": 32, "n_obstacles_max": 32, "radius_max": 100}},
+            r"procedural paths are too long to draw \(about \d+ m each\): lower scenario\.n_obst",
+        ),
+    ],
+    ids=["curvature", "gap", "ends", "too-long"],
+)
+def test_impossible_procedural_settings_get_one_config_error_naming_them(overrides, message):
+    env = VisionAvoidEnv(**overrides)
+    with pytest.raises(ConfigError, match=message) as err:
+        env.reset(seed=0)
+    assert "\n" not in str(err.value)

@@ -22,13 +22,17 @@ from functools import lru_cache
 
 import numpy as np
 
-from .config import EnvConfig, ScenarioConfig, TaskConfig
-from .paths import Path, Waypoint
+from .config import ConfigError, EnvConfig, ScenarioConfig, TaskConfig
+from .paths import DEFAULT_DS, Path, Waypoint
 
 #: Attempts of the procedural generator before it gives up on a configuration.
 _MAX_ATTEMPTS = 200
 #: Procedural paths stay gentler than this curvature (1/m), so the prescribed path itself is easy.
 _MAX_CURVATURE = 0.4
+#: Most path table points the procedural generator tabulates for one scenario, over all its attempts:
+#: 80 km of path. It binds only where paths are kilometres long (200 attempts at 400 m stay below
+#: it), so that such settings fail in a second or two rather than after minutes.
+_MAX_TABLE_POINTS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -141,8 +145,16 @@ def _random_path(rng: np.random.Generator, cfg: ScenarioConfig, length: float) -
 def procedural_scenario(
     rng: np.random.Generator, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
 ) -> Scenario:
-    """Draw a random scenario (see the module docstring for the invariants it guarantees)."""
+    """Draw a random scenario (see the module docstring for the invariants it guarantees).
+
+    Settings under which no scenario can be drawn give a one-line :class:`ConfigError` naming the
+    rule the attempts broke most and the settings that relax it: after ``_MAX_ATTEMPTS``
+    attempts, or at once when the paths grow so long that their tables would pass
+    ``_MAX_TABLE_POINTS`` (a rejection never changes a draw that succeeds).
+    """
     d = task.safety_distance
+    refused = dict.fromkeys(("curvature", *_LAYOUT_FAULTS), 0)  # attempts refused, by reason
+    points = 0  # path table points tabulated
     for _ in range(_MAX_ATTEMPTS):
         n = int(rng.integers(cfg.n_obstacles_min, cfg.n_obstacles_max + 1))
         radii = rng.uniform(cfg.radius_min, cfg.radius_max, size=n)
@@ -158,35 +170,75 @@ def procedural_scenario(
         )
         s_obs = (spacing + slack).cumsum() if n else np.zeros(0)
         length = (s_obs[-1] + r_d[-1] if n else cfg.lead_in) + cfg.lead_out
+        points += length / DEFAULT_DS
+        if points > _MAX_TABLE_POINTS:
+            raise ConfigError(
+                f"the procedural paths are too long to draw (about {length:.0f} m each): lower "
+                "scenario.n_obstacles_max, scenario.radius_max, scenario.gap, scenario.lead_in or "
+                "scenario.lead_out"
+            )
         path = _random_path(rng, cfg, length)
         if path.kappa.max() > _MAX_CURVATURE or path.kappa.min() < -_MAX_CURVATURE:
+            refused["curvature"] += 1
             continue
         px, py, psi, _ = path.at(s_obs)
         offset = rng.uniform(-0.8, 0.8, size=n) * r_d
         cx, cy = px - offset * np.sin(psi), py + offset * np.cos(psi)
-        if _layout_ok(path, cx, cy, r_d, s_obs, cfg.gap, robot_radius, task.goal_tolerance):
+        fault = _layout_fault(path, cx, cy, r_d, s_obs, cfg.gap, robot_radius, task.goal_tolerance)
+        if fault is None:
             centres = np.stack((cx, cy), axis=1)
             return Scenario(
                 path, centres, radii, name="procedural", oversize=tuple(np.flatnonzero(oversize))
             )
-    raise RuntimeError(
-        "the procedural generator found no valid layout: relax the scenario settings"
+        refused[fault] += 1
+    reason = max(refused, key=refused.get)
+    raise ConfigError(
+        f"the procedural generator drew no valid scenario in {_MAX_ATTEMPTS} attempts "
+        f"({refused[reason]} with {_REFUSAL_HINTS[reason].format(cfg=cfg, task=task)}"
     )
 
 
-def _layout_ok(path, cx, cy, r_d, s_obs, gap, robot_radius, goal_tolerance) -> bool:
-    """Danger zones (centres ``(cx, cy)``, radii ``r_d``) apart by ``gap``, start and goal outside
-    every danger zone, path crosses each (zone ``i`` was placed beside abscissa ``s_obs[i]``)."""
+#: Why a procedural attempt was refused: what the error says and the settings it names.
+_REFUSAL_HINTS = {
+    "curvature": (
+        f"a path curvier than {_MAX_CURVATURE} 1/m): lower scenario.max_turn_deg "
+        "({cfg.max_turn_deg:g}) or raise scenario.segment_length_min/max "
+        "({cfg.segment_length_min:g}, {cfg.segment_length_max:g} m)"
+    ),
+    "gap": (
+        "danger zones closer than scenario.gap = {cfg.gap:g} m): lower scenario.gap, "
+        "scenario.radius_max ({cfg.radius_max:g} m), task.safety_distance "
+        "({task.safety_distance:g} m) or scenario.n_obstacles_max ({cfg.n_obstacles_max}), or "
+        "raise scenario.segment_length_min (straighter paths)"
+    ),
+    "ends": (
+        "the start or the goal in a danger zone): raise scenario.lead_in ({cfg.lead_in:g} m) or "
+        "scenario.lead_out ({cfg.lead_out:g} m), or lower task.goal_tolerance "
+        "({task.goal_tolerance:g} m) or scenario.radius_max ({cfg.radius_max:g} m)"
+    ),
+    "miss": (
+        "a danger zone the path misses): lower scenario.max_turn_deg ({cfg.max_turn_deg:g}) or "
+        "raise task.safety_distance ({task.safety_distance:g} m)"
+    ),
+}
+#: The layout checks of :func:`_layout_fault`, in the order it makes them.
+_LAYOUT_FAULTS = ("gap", "ends", "miss")
+
+
+def _layout_fault(path, cx, cy, r_d, s_obs, gap, robot_radius, goal_tolerance) -> str | None:
+    """None if danger zones (centres ``(cx, cy)``, radii ``r_d``) are apart by ``gap``, start and
+    goal outside every danger zone and the path crosses each (zone ``i`` was placed beside
+    abscissa ``s_obs[i]``); else the first rule broken: ``"gap"``, ``"ends"`` or ``"miss"``."""
     if r_d.size > 1:  # (a single zone has no neighbour)
         dist = np.hypot(cx[:, None] - cx, cy[:, None] - cy)
         np.fill_diagonal(dist, np.inf)
         if (dist < r_d[:, None] + r_d + gap).any():
-            return False
+            return "gap"
     ends = slice(None, None, path.x.size - 1)  # the start and the goal
     to_ends = np.hypot(cx - path.x[ends, None], cy - path.y[ends, None])
     if (to_ends <= r_d + robot_radius + goal_tolerance).any():
-        return False
-    return _crosses_zones(path, cx, cy, r_d, s_obs)
+        return "ends"
+    return None if _crosses_zones(path, cx, cy, r_d, s_obs) else "miss"
 
 
 def _crosses_zones(path, cx, cy, r_d, s_obs) -> bool:
