@@ -256,3 +256,24 @@ def test_impossible_procedural_settings_get_one_config_error_naming_them(overrid
     with pytest.raises(ConfigError, match=message) as err:
         env.reset(seed=0)
     assert "\n" not in str(err.value)
+
+
+def test_reset_with_a_state_option_continues_a_snapshot_through_every_wrapper():
+    """``gym.make``'s passive checker wants its own reset before a first step; a reset that
+    restores the snapshot satisfies it, and the episode continues bit for bit."""
+    source = gym.make("VisionAvoidPaper-v0")
+    source.reset(seed=0)
+    action = np.array([1.0, 0.2], dtype=np.float32)
+    for _ in range(3):
+        source.step(action)
+    snapshot = source.unwrapped.get_state()
+    env = gym.make("VisionAvoidPaper-v0")  # never reset, default wrappers
+    obs, info = env.reset(options={"state": snapshot})
+    assert info["time"] == pytest.approx(3 * env.unwrapped.dt) and info["path"] is not None
+    assert env.observation_space.contains(obs)
+    for _ in range(5):
+        assert data_equivalence(env.step(action), source.step(action), exact=True)
+    with pytest.raises(ValueError, match="give it alone, no seed"):
+        env.reset(seed=1, options={"state": snapshot})
+    with pytest.raises(ValueError, match="never-reset env"):
+        env.reset(options={"state": VisionAvoidEnv(scenario={"kind": "paper"}).get_state()})

@@ -104,6 +104,9 @@ class VisionAvoidEnv(gym.Env):
     :class:`gymnasium.error.ResetNeeded` until ``reset`` (as before the first reset): an ended episode
     does not go on paying rewards. The env enforces this order itself, so ``gym.make`` adds no
     ``OrderEnforcing`` wrapper either (a :meth:`set_state` on a never-reset env is ready to step).
+    Through wrappers, ``reset(options={"state": snapshot})`` restores a snapshot as a reset does
+    (each wrapper sees a reset, Gymnasium's passive checker included, which otherwise wants a reset
+    through it before the first step) and returns the restored state's observation and info.
     ``info`` carries ``is_success``, ``collision``, ``cost``, ``clearance`` (m to the nearest obstacle
     surface, robot disc excluded), ``cross_track_error``, ``progress``, ``time`` and ``rewards``; ``reset``
     puts the prescribed :class:`~vision_avoid_env.paths.Path` in ``info["path"]``.
@@ -165,7 +168,10 @@ class VisionAvoidEnv(gym.Env):
 
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: Mapping | None = None):
-        """Start an episode; ``options`` may set ``scenario`` and ``start_pose`` (see the class doc)."""
+        """Start an episode; ``options`` may set ``scenario`` and ``start_pose``, or hold a
+        :meth:`get_state` snapshot as ``state`` to continue that episode (see the class doc)."""
+        if options and "state" in options:
+            return self._continue(options, seed)
         super().reset(seed=seed)
         self.scenario, start = episode_start(dict(options or {}), self.config, self.np_random)
         sim = self._sim
@@ -181,11 +187,28 @@ class VisionAvoidEnv(gym.Env):
         self._n_obstacles = radii.size
         pose = sim.pose[0].tolist()
         self._trail = [(pose[L.X], pose[L.Y])]
-        info = self._info(pose, sim.outcome[0].tolist(), sim.flags[0].tolist())
+        self._reset_needed = None
+        return self._reset_output()
+
+    def _continue(self, options: Mapping, seed) -> tuple:
+        """``reset(options={"state": snapshot})``: :meth:`set_state`, then the reset's output for
+        the restored state (its observation, and its info with the reset's keys)."""
+        if seed is not None or len(options) > 1:
+            raise ValueError("reset option 'state' continues a snapshot: give it alone, no seed")
+        self.set_state(options["state"])
+        if self.scenario is None:
+            raise ValueError(
+                "the snapshot is of a never-reset env: there is no episode to continue"
+            )
+        return self._reset_output()
+
+    def _reset_output(self) -> tuple:
+        """The observation and the info (with ``path``, ``scenario``, ``oversize``) a reset returns."""
+        sim = self._sim
+        info = self._info(sim.pose[0].tolist(), sim.outcome[0].tolist(), sim.flags[0].tolist())
         info["path"] = self.scenario.path
         info["scenario"] = self.scenario.name
         info["oversize"] = self.scenario.oversize
-        self._reset_needed = None
         if self.render_mode == "human":
             self.render()
         return self._observation(), info
