@@ -15,7 +15,7 @@ import pytest
 from gymnasium.utils.env_checker import data_equivalence
 
 from vision_avoid_env import ConfigError, Path, VisionAvoidEnv, make_config
-from vision_avoid_env.scenarios import paper_scenario
+from vision_avoid_env.scenarios import paper_scenario, procedural_scenario
 
 CUSP = [(0.0, 0.0, 0.0), (20.0, 0.0, math.pi)]  # out to x = 22.55 and back, a pi heading jump
 
@@ -56,14 +56,20 @@ def test_a_closed_path_and_a_start_at_the_goal_are_refused():
         paper.reset(options={"start_pose": (goal.x - 0.1, goal.y, 0.0)})
 
 
-def test_the_procedural_starts_pass_the_start_check():
-    """The new start check rejects no procedural draw: its starts are clear by construction (the
-    committed fixture's seeds are checked bit for bit in tests/test_core_fixture.py)."""
+def test_the_procedural_scenarios_pass_the_custom_scenario_checks():
+    """The new checks reject no procedural draw: the seeds of the committed fixture
+    (tests/fixtures/procedural_scenarios.npz, drawn from ``default_rng(seed)``) and those the env
+    draws at reset pass every check a custom scenario gets (disjoint obstacles, start clear of
+    them and of the goal, goal clear), so no seed's draw changes or is refused."""
     cfg = make_config()
+    args = (cfg.scenario, cfg.task, cfg.robot.radius)
+    for seed in range(50):
+        scenario = procedural_scenario(np.random.default_rng(seed), *args)
+        scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
     env = VisionAvoidEnv(cfg)
-    for seed in range(40):
+    for seed in range(20):
         env.reset(seed=seed)
-        env.unwrapped.scenario.check_start(None, cfg.robot.radius, cfg.task.goal_tolerance)
+        env.scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
 
 
 def test_the_time_limit_is_the_envs_own_whatever_dt():
