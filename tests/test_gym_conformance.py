@@ -6,6 +6,7 @@ from its spec. Then its ``tests/vector`` (``test_autoreset_mode.py``, ``test_syn
 (``DISABLED`` included) and partial resets step for step against ``SyncVectorEnv`` of single envs,
 seed tuples, attribute access and rendering."""
 
+import copy
 import pickle
 import warnings
 
@@ -355,3 +356,17 @@ def test_render_without_a_mode_warns_and_bad_render_arguments_are_refused():
         gym.make_vec(VECTOR_ID, num_envs=2, render_mode="human")
     with pytest.raises(ValueError, match="render_envs must be an integer from 1 to num_envs"):
         gym.make_vec(VECTOR_ID, num_envs=2, render_mode="rgb_array", render_envs=3)
+
+
+def test_a_vector_env_pickles_and_copies_after_render_and_continues_alike():
+    env = gym.make_vec(VECTOR_ID, num_envs=2, render_mode="rgb_array", **SHORT)
+    env.reset(seed=SEED)
+    env.render()
+    actions = np.tile(np.array([1.0, -0.2], dtype=np.float32), (2, 1))
+    for duplicate in (lambda e: pickle.loads(pickle.dumps(e)), copy.deepcopy):
+        twin = duplicate(env)
+        np.testing.assert_array_equal(twin.render()[0], env.render()[0])
+        for _ in range(30):  # across episode ends
+            assert data_equivalence(twin.step(actions)[:4], env.step(actions)[:4], exact=True)
+        twin.close()
+    env.close()

@@ -93,7 +93,7 @@ class Renderer:
         x0, x1 = xs.min() - margin, xs.max() + margin
         y0, y1 = ys.min() - margin, ys.max() + margin
         scale = min(WIDTH / (x1 - x0), HEIGHT / (y1 - y0))
-        self._view = (x0, y0, x1, y1, scale, id(env.scenario))
+        self._view = (x0, y0, x1, y1, scale, env.scenario)  # (the object: an id can be reused)
 
     def _px(self, x, y):
         x0, y0, x1, y1, k, _ = self._view
@@ -103,7 +103,7 @@ class Renderer:
 
     def draw(self, env: View):
         pg = self.pygame
-        if self._view is None or self._view[5] != id(env.scenario):
+        if self._view is None or self._view[5] is not env.scenario:
             self._fit(env)
         k = self._view[4]
         surf = self.surface

@@ -352,6 +352,11 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             infos["final_info"], infos["_final_info"] = final_info, done.copy()
         return self._observation(), rewards, terminated, truncated, infos
 
+    def __getstate__(self) -> dict:
+        """What ``pickle`` and ``copy.deepcopy`` copy: everything but the renderers (drawing
+        surfaces; a copy makes its own at its first ``render``)."""
+        return {**self.__dict__, "_renderers": [None] * self.render_envs}
+
     def close_extras(self, **kwargs):
         for renderer in self._renderers:
             if renderer is not None:
