@@ -22,6 +22,10 @@ from .core.tracking import at, project_window
 
 #: Default arclength spacing of the table (m); interpolation error <= kappa ds^2 / 8.
 DEFAULT_DS = 0.02
+#: Largest heading change between neighbouring table points (rad) of a path without a cusp: where
+#: the tangent reverses, the heading jumps by about pi within one spacing ``ds``, and no path a robot
+#: can follow turns by 90 degrees within a few centimetres.
+_CUSP_TURN = 0.5 * math.pi
 
 
 @dataclass(frozen=True)
@@ -99,6 +103,19 @@ def _unwrap(angles: np.ndarray) -> np.ndarray:
     return np.concatenate((angles[:1], angles[0] + np.cumsum(steps)))
 
 
+def _check_no_cusp(psi: np.ndarray, ds: float) -> None:
+    """One-line ValueError if the unwrapped table heading ``psi`` jumps by more than
+    :data:`_CUSP_TURN` between neighbours (spacing ``ds``, m): the curve reverses there (a cusp the
+    tangent passes through between two samples, which a zero-speed test at the samples misses)."""
+    turns = np.abs(psi[1:] - psi[:-1])
+    k = int(turns.argmax())
+    if turns[k] > _CUSP_TURN:
+        raise ValueError(
+            f"the waypoints give a path with a cusp (its heading jumps by "
+            f"{math.degrees(turns[k]):.0f} deg at s = {k * ds:.2f} m): move or reorient them"
+        )
+
+
 class Path:
     """A planar path tabulated on a uniform arclength grid ``s_k = k ds``, ``k = 0..N-1``.
 
@@ -168,7 +185,9 @@ class Path:
         table, step = chain_table(rows, longest, ds, -1.0 if length is None else float(length))
         if table.shape[1] == 0:
             raise ValueError(_CUSP)
-        return cls.from_table(table, step)
+        path = cls.from_table(table, step)
+        _check_no_cusp(path.psi, step)
+        return path
 
     @classmethod
     def from_table(cls, table: np.ndarray, ds: float) -> Path:

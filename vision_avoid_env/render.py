@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .core import layout as L
+
 WIDTH, HEIGHT, STRIP = 800, 560, 90
 _BG, _PATH, _TRAIL = (250, 250, 247), (150, 150, 150), (40, 90, 200)
 _OBSTACLE, _DANGER, _SEEN = (70, 70, 70), (220, 80, 80), (40, 170, 60)
@@ -40,6 +42,25 @@ class View:
     progress: float  # fraction of the path's length
     camera_rows: np.ndarray  # (n_slots, 5): s, alpha, beta, time_since_seen, track_age
     slot_obstacle: np.ndarray  # obstacle of each slot, -1 for a free slot
+
+
+def episode_view(sim, i: int, config, scenario, trail: list) -> View:
+    """The :class:`View` of episode ``i`` of a :class:`~vision_avoid_env.core.batch.EpisodeBatch`
+    ``sim`` (the single env's one episode, or a sub-env of the vector env), whose ``scenario`` and
+    robot ``trail`` the front end keeps."""
+    pose = sim.pose[i]
+    n_camera = 5 * config.camera.n_slots
+    return View(
+        config=config,
+        scenario=scenario,
+        danger_radii=np.asarray(scenario.radii, dtype=float) + config.task.safety_distance,
+        trail=trail,
+        pose=(pose[L.X].item(), pose[L.Y].item(), pose[L.PSI].item()),
+        time=pose[L.T].item(),
+        progress=(pose[L.S] / pose[L.LENGTH]).item(),
+        camera_rows=sim.obs[i, :n_camera].reshape(-1, 5),
+        slot_obstacle=sim.slot_obstacle[i],
+    )
 
 
 class Renderer:
@@ -72,7 +93,7 @@ class Renderer:
         x0, x1 = xs.min() - margin, xs.max() + margin
         y0, y1 = ys.min() - margin, ys.max() + margin
         scale = min(WIDTH / (x1 - x0), HEIGHT / (y1 - y0))
-        self._view = (x0, y0, x1, y1, scale, id(env.scenario))
+        self._view = (x0, y0, x1, y1, scale, env.scenario)  # (the object: an id can be reused)
 
     def _px(self, x, y):
         x0, y0, x1, y1, k, _ = self._view
@@ -82,7 +103,7 @@ class Renderer:
 
     def draw(self, env: View):
         pg = self.pygame
-        if self._view is None or self._view[5] != id(env.scenario):
+        if self._view is None or self._view[5] is not env.scenario:
             self._fit(env)
         k = self._view[4]
         surf = self.surface

@@ -22,7 +22,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .config import EnvConfig, ScenarioConfig, TaskConfig
+from .config import ConfigError, EnvConfig, ScenarioConfig, TaskConfig
 from .core import procedural as G
 from .core.pcg64 import restore, stream_of
 from .paths import _CUSP, DEFAULT_DS, Path, Waypoint, headings
@@ -31,6 +31,10 @@ from .paths import _CUSP, DEFAULT_DS, Path, Waypoint, headings
 _MAX_ATTEMPTS = 200
 #: Procedural paths stay gentler than this curvature (1/m), so the prescribed path itself is easy.
 _MAX_CURVATURE = 0.4
+#: Most path table points the procedural generator tabulates for one scenario, over all its attempts:
+#: 80 km of path. It binds only where paths are kilometres long (200 attempts at 400 m stay below
+#: it), so that such settings fail in a second or two rather than after minutes.
+_MAX_TABLE_POINTS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -70,15 +74,35 @@ class Scenario:
         if np.any(gaps < 0.0):
             i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
             raise ValueError(f"scenario obstacles {i} and {j} overlap: give disjoint obstacles")
-        start, goal = self.path.start, self.path.end
-        if np.any(np.hypot(c[:, 0] - start.x, c[:, 1] - start.y) <= r + robot_radius):
-            raise ValueError(
-                "the robot would start on an obstacle: move the path start or the obstacle"
-            )
+        goal = self.path.end
         if np.any(
             np.hypot(c[:, 0] - goal.x, c[:, 1] - goal.y) <= r + robot_radius + goal_tolerance
         ):
             raise ValueError("the path's goal lies on an obstacle: the goal must be reachable")
+        self.check_start(None, robot_radius, goal_tolerance)
+
+    def check_start(
+        self, start: tuple[float, float] | None, robot_radius: float, goal_tolerance: float
+    ) -> None:
+        """Reject a start position ``(x, y)`` (m; None: the path's start) where the episode would
+        end at its first step, with a one-line ValueError: the robot disc touching an obstacle
+        (a collision), or within ``goal_tolerance`` of the goal (a success without a move, as on a
+        closed path whose start is its goal)."""
+        x, y = (self.path.start.x, self.path.start.y) if start is None else start[:2]
+        where = "the path's start" if start is None else f"start_pose ({x:g}, {y:g})"
+        c, r = np.asarray(self.centres, dtype=float).reshape(-1, 2), np.asarray(self.radii)
+        touching = np.flatnonzero(np.hypot(c[:, 0] - x, c[:, 1] - y) <= r + robot_radius)
+        if touching.size:
+            raise ValueError(
+                f"the robot would start on an obstacle (obstacle {touching[0]}) at {where}: move "
+                "the start or the obstacle"
+            )
+        goal = self.path.end
+        if math.hypot(goal.x - x, goal.y - y) <= goal_tolerance:
+            raise ValueError(
+                f"{where} lies within goal_tolerance ({goal_tolerance:g} m) of the goal (a closed "
+                "path?): the episode would succeed without a move"
+            )
 
 
 @lru_cache(maxsize=8)
@@ -118,27 +142,73 @@ def procedural_scenario(
     rng: np.random.Generator, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
 ) -> Scenario:
     """Draw a random scenario from ``rng`` (a PCG64 generator; see the module docstring for the
-    invariants it guarantees and :mod:`~vision_avoid_env.core.procedural` for the draws)."""
+    invariants it guarantees and :mod:`~vision_avoid_env.core.procedural` for the draws).
+
+    Settings under which no scenario can be drawn give a one-line :class:`ConfigError` naming the
+    rule the attempts broke most and the settings that relax it: after ``_MAX_ATTEMPTS``
+    attempts, or at once when the paths grow so long that their tables pass
+    ``_MAX_TABLE_POINTS`` (a refusal never changes a draw that succeeds).
+    """
     gp = _parameters(cfg, task, robot_radius)
     stream = stream_of(rng)
+    refused = dict.fromkeys(_REFUSAL_HINTS, 0)  # attempts refused, by reason
+    points = 0  # path table points tabulated
     try:
         for _ in range(_MAX_ATTEMPTS):
             outcome, radii, oversize, r_d, s_obs, table, step, kappa = G.draw_attempt(stream, gp)
             if outcome == G.CUSP:
                 raise ValueError(_CUSP)
+            points += table.shape[1]
+            if points > _MAX_TABLE_POINTS:
+                raise ConfigError(
+                    f"the procedural paths are too long to draw (about {table.shape[1] * step:.0f} m "
+                    "each): lower scenario.n_obstacles_max, scenario.radius_max, scenario.gap, "
+                    "scenario.lead_in or scenario.lead_out"
+                )
             if outcome == G.CURVED:
+                refused["curvature"] += 1
                 continue
             x, y, psi = table[0], table[1], headings(table[2], table[3])
-            ok, centres = G.place_obstacles(stream, x, y, psi, step, r_d, s_obs, gp)
-            if ok:
+            fault, centres = G.place_obstacles(stream, x, y, psi, step, r_d, s_obs, gp)
+            if fault == G.LAYOUT_OK:
                 path = Path(x, y, psi, kappa, ds=step)
                 oversize = tuple(np.flatnonzero(oversize))
                 return Scenario(path, centres, radii, name="procedural", oversize=oversize)
+            refused[_LAYOUT_FAULTS[fault]] += 1
     finally:
         restore(rng, stream)
-    raise RuntimeError(
-        "the procedural generator found no valid layout: relax the scenario settings"
+    reason = max(refused, key=refused.get)
+    raise ConfigError(
+        f"the procedural generator drew no valid scenario in {_MAX_ATTEMPTS} attempts "
+        f"({refused[reason]} with {_REFUSAL_HINTS[reason].format(cfg=cfg, task=task)}"
     )
+
+
+#: Why a procedural attempt was refused: what the error says and the settings it names.
+_REFUSAL_HINTS = {
+    "curvature": (
+        f"a path curvier than {_MAX_CURVATURE} 1/m): lower scenario.max_turn_deg "
+        "({cfg.max_turn_deg:g}) or raise scenario.segment_length_min/max "
+        "({cfg.segment_length_min:g}, {cfg.segment_length_max:g} m)"
+    ),
+    "gap": (
+        "danger zones closer than scenario.gap = {cfg.gap:g} m): lower scenario.gap, "
+        "scenario.radius_max ({cfg.radius_max:g} m), task.safety_distance "
+        "({task.safety_distance:g} m) or scenario.n_obstacles_max ({cfg.n_obstacles_max}), or "
+        "raise scenario.segment_length_min (straighter paths)"
+    ),
+    "ends": (
+        "the start or the goal in a danger zone): raise scenario.lead_in ({cfg.lead_in:g} m) or "
+        "scenario.lead_out ({cfg.lead_out:g} m), or lower task.goal_tolerance "
+        "({task.goal_tolerance:g} m) or scenario.radius_max ({cfg.radius_max:g} m)"
+    ),
+    "miss": (
+        "a danger zone the path misses): lower scenario.max_turn_deg ({cfg.max_turn_deg:g}) or "
+        "raise task.safety_distance ({task.safety_distance:g} m)"
+    ),
+}
+#: The reason of each refusal code of :func:`~vision_avoid_env.core.procedural.layout_fault`.
+_LAYOUT_FAULTS = {G.FAULT_GAP: "gap", G.FAULT_ENDS: "ends", G.FAULT_MISS: "miss"}
 
 
 @lru_cache(maxsize=16)
@@ -157,7 +227,8 @@ def episode_start(options: Mapping, cfg: EnvConfig, rng: np.random.Generator):
 
     Returns ``(scenario, start_pose)``: the scenario of ``options["scenario"]`` (validated), else
     the config's (the paper's, or one drawn from ``rng``); ``start_pose`` ``(x, y, psi)`` floats or
-    None for the path start. Bad options raise a one-line ValueError.
+    None for the path start. Bad options raise a one-line ValueError, and so does a start where
+    the episode would end at once (:meth:`Scenario.check_start`).
     """
     unknown = set(options) - set(RESET_OPTIONS)
     if unknown:
@@ -172,7 +243,10 @@ def episode_start(options: Mapping, cfg: EnvConfig, rng: np.random.Generator):
         scenario = _scenario_of(spec, cfg.task.l_max)
         scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)
     start = options.get("start_pose")
-    return scenario, None if start is None else _start_pose(start)
+    start = None if start is None else _start_pose(start)
+    if start is not None:  # (a scenario's own start is checked by validate, or clear by design)
+        scenario.check_start(start, cfg.robot.radius, cfg.task.goal_tolerance)
+    return scenario, start
 
 
 def _scenario_of(spec, l_max: float) -> Scenario:

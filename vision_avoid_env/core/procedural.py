@@ -12,7 +12,7 @@ in the last bit, and the headings are part of the scenario):
    attempt is refused when the path's curvature exceeds the generator's bound.
 2. :func:`place_obstacles`: each centre offset from the path point at ``s_i`` along the normal
    by a uniform fraction of ``L_i + d`` (so the undeformed path crosses every danger zone), then
-   the layout checks (:func:`layout_ok`): danger zones apart by ``gap``, start and goal outside
+   the layout checks (:func:`layout_fault`): danger zones apart by ``gap``, start and goal outside
    every zone, the path crossing each zone.
 
 Every number comes from the stream (:mod:`~vision_avoid_env.core.pcg64`) in the order of the
@@ -60,6 +60,8 @@ N_GP = 18
 MAX_OFFSET = 0.8
 #: Outcomes of :func:`draw_attempt` besides a path to place obstacles on.
 DRAWN, CURVED, CUSP = 0, 1, 2
+#: Outcomes of :func:`layout_fault`: the layout passes, or the first rule it breaks.
+LAYOUT_OK, FAULT_GAP, FAULT_ENDS, FAULT_MISS = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -169,8 +171,8 @@ def interpolate(x, y, psi, ds, s):
 
 @njit(cache=True)
 def place_obstacles(stream, x, y, psi, ds, r_d, s_obs, gp):
-    """Step 2 of an attempt (module docstring): ``(ok, centres)``, the centres (n, 2) offset
-    from the path at ``s_obs`` and whether the layout passes :func:`layout_ok`."""
+    """Step 2 of an attempt (module docstring): ``(fault, centres)``, the centres (n, 2) offset
+    from the path at ``s_obs`` and :func:`layout_fault` of the layout."""
     n = r_d.shape[0]
     centres = np.empty((n, 2))
     for j in range(n):
@@ -178,27 +180,28 @@ def place_obstacles(stream, x, y, psi, ds, r_d, s_obs, gp):
         offset = uniform(stream, -MAX_OFFSET, MAX_OFFSET) * r_d[j]
         centres[j, 0] = px - offset * math.sin(heading)
         centres[j, 1] = py + offset * math.cos(heading)
-    return layout_ok(x, y, ds, centres, r_d, s_obs, gp), centres
+    return layout_fault(x, y, ds, centres, r_d, s_obs, gp), centres
 
 
 @njit(cache=True)
-def layout_ok(x, y, ds, centres, r_d, s_obs, gp) -> bool:
-    """Danger zones (radii ``r_d``) apart by ``gap``; the start and the goal outside every zone
-    (by the robot radius plus the goal tolerance); some table point inside each zone (zone ``i``
-    was placed beside abscissa ``s_obs[i]``: that point is tried first)."""
+def layout_fault(x, y, ds, centres, r_d, s_obs, gp) -> int:
+    """``LAYOUT_OK`` if danger zones (radii ``r_d``) are apart by ``gap`` (else ``FAULT_GAP``), the
+    start and the goal outside every zone by the robot radius plus the goal tolerance (else
+    ``FAULT_ENDS``), and some table point inside each zone (else ``FAULT_MISS``; zone ``i`` was
+    placed beside abscissa ``s_obs[i]``: that point is tried first)."""
     n = r_d.shape[0]
     for i in range(n):
         for j in range(n):
             if i != j:
                 dist = math.hypot(centres[i, 0] - centres[j, 0], centres[i, 1] - centres[j, 1])
                 if dist < r_d[i] + r_d[j] + gp[GAP]:
-                    return False
+                    return FAULT_GAP
     last = x.shape[0] - 1
     for k in (0, last):
         for j in range(n):
             to_end = math.hypot(centres[j, 0] - x[k], centres[j, 1] - y[k])
             if to_end <= r_d[j] + gp[ROBOT_RADIUS] + gp[GOAL_TOLERANCE]:
-                return False
+                return FAULT_ENDS
     for j in range(n):
         k = min(int(s_obs[j] / ds), last)
         if math.hypot(x[k] - centres[j, 0], y[k] - centres[j, 1]) < r_d[j]:
@@ -207,5 +210,5 @@ def layout_ok(x, y, ds, centres, r_d, s_obs, gp) -> bool:
         for k in range(last + 1):
             closest = min(closest, math.hypot(x[k] - centres[j, 0], y[k] - centres[j, 1]))
         if not closest < r_d[j]:
-            return False
-    return True
+            return FAULT_MISS
+    return LAYOUT_OK
