@@ -221,9 +221,9 @@ def test_resume_after_interruption_continues_from_the_newest_checkpoint(tmp_path
     for key, value in saved.policy.state_dict().items():
         assert torch.equal(probe.params[key], value), key
     if algo == "sac":
-        # The replay buffer came back with the checkpoint: SB3 stores a step's transition after
-        # the callbacks ran, so a checkpoint at 512 steps holds the 511 transitions before it.
-        assert probe.buffer_size == 511
+        # The replay buffer came back with the checkpoint: taken at a rollout's start, a
+        # checkpoint at 512 steps holds all 512 transitions before it.
+        assert probe.buffer_size == 512
     first, second = record["sessions"]
     assert first["start_timesteps"] == 0 and first["end_timesteps"] >= 600
     assert second["start_timesteps"] == 512 and second["resumed_from_checkpoint"]

@@ -23,6 +23,7 @@ and spaces).
 
 from __future__ import annotations
 
+import pickle
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -97,6 +98,15 @@ class BatchedVecEnv(VecEnv):
 
     def close(self) -> None:
         self.venv.close()
+
+    def snapshot(self) -> bytes:
+        """Every sub-env mid-episode, pickled: what a training checkpoint keeps so that a resumed
+        run continues bit for bit (:mod:`baselines.training.checkpoints`)."""
+        return pickle.dumps(self.venv)
+
+    def restore(self, snapshot: bytes) -> None:
+        """Continue from a :meth:`snapshot` (trusted bytes only: it is a pickle)."""
+        self.venv = pickle.loads(snapshot)
 
     # ------------------------------------------------------------------ attributes
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:

@@ -20,14 +20,17 @@ One run writes into its output folder ``OUT``:
 * ``best/best_model.zip`` and ``best/vecnormalize.pkl``: the model with the best mean return on the
   held-out validation episodes (:data:`VALIDATION_SEED`), and ``eval/evaluations.npz`` (SB3's
   ``EvalCallback`` log, with ``successes`` from ``info["is_success"]``);
-* ``checkpoints/``: every ``checkpoint_freq`` timesteps the model, its replay buffer (SAC, TD3) and
-  the normalisation statistics; ``checkpoints/latest.json`` names the newest complete one (written
+* ``checkpoints/``: every ``checkpoint_freq`` timesteps (at the next rollout start) the model, its
+  replay buffer (SAC, TD3), the normalisation statistics and the training state; ``checkpoints/latest.json`` names the newest complete one (written
   last, atomically) and only the newest ``keep_checkpoints`` are kept;
 * ``tb/``: TensorBoard logs (``tensorboard --logdir OUT/tb``).
 
 ``resume=True`` continues an interrupted run from its newest complete checkpoint with the same
 settings (the same command plus ``--resume``): the same total timesteps, the same TensorBoard run and
-the same evaluation log. If the checkpoint ``latest.json`` names is gone, it continues from the newest
+the same evaluation log, and bit for bit the final model, normalisation statistics and validation
+curve of the run had it not stopped (the checkpoint holds the envs mid-episode, the random generators
+and the callbacks' state: :mod:`baselines.training.checkpoints`, which also says what gSDE and
+Ornstein-Uhlenbeck noise leave out). If the checkpoint ``latest.json`` names is gone, it continues from the newest
 one that is left (and says so); if none is left it fails in one line; with no checkpoint yet it starts
 from 0. The sessions already in ``run.json`` are always kept. One run at a time writes into a folder
 (:class:`baselines.harness.io.RunLock`).
@@ -44,6 +47,7 @@ files you trust.
 
 from __future__ import annotations
 
+import copy
 import datetime
 import importlib
 import io
@@ -76,9 +80,12 @@ from ..harness.io import (
 )
 from ..harness.suites import TRAINING_SEED_LIMIT
 from .checkpoints import (
+    Resumable,
     checkpoint_files,
     load_checkpoint_file,
     read_json_object,
+    read_training_state,
+    restore_training_state,
     resume_point,
     save_checkpoint,
 )
@@ -232,6 +239,7 @@ def make_vec_env(env_id: str, hp: Hyperparams, n_envs: int, seed: int, vec_env: 
         seed=seed,
         env_kwargs=kwargs,
         vec_env_cls=SubprocVecEnv if vec_env == "subproc" else DummyVecEnv,
+        wrapper_class=Resumable,
     )
 
 
@@ -258,6 +266,19 @@ def _callbacks():
             self._next = (self.num_timesteps // self.every + 1) * self.every
             self.eval_env.seed(self.eval_seed)
             return super()._on_step()
+
+        #: The evaluation log and the best mean return so far (EvalCallback's attributes).
+        STATE = ("evaluations_timesteps", "evaluations_results", "evaluations_length",
+                 "evaluations_successes", "best_mean_reward", "last_mean_reward")  # fmt: skip
+
+        def state(self) -> dict:
+            """What a checkpoint keeps of the evaluations so far."""
+            return {name: copy.deepcopy(getattr(self, name)) for name in self.STATE}
+
+        def load_state(self, state: dict) -> None:
+            """Continue from a checkpoint's :meth:`state`."""
+            for name in self.STATE:
+                setattr(self, name, state[name])
 
         def restore(self, log_file: Path, up_to: int) -> None:
             """Continue the log of an interrupted run: its evaluations up to the checkpoint at
@@ -286,20 +307,28 @@ def _callbacks():
             return True
 
     class Checkpoint(BaseCallback):
-        """Every ``every`` timesteps: model, replay buffer, normalisation statistics, then ``latest.json``."""
+        """At the first rollout start at least ``every`` timesteps after the last checkpoint: model,
+        replay buffer, normalisation statistics, the training state with the ``evaluation``
+        callback's (when given), then ``latest.json``."""
 
-        def __init__(self, folder: Path, every: int, keep: int):
+        def __init__(self, folder: Path, every: int, keep: int, evaluation=None):
             super().__init__()
             self.folder, self.every, self.keep = folder, every, keep
+            self.evaluation = evaluation
 
         def _init_callback(self) -> None:
             self.folder.mkdir(parents=True, exist_ok=True)
             self._next = (self.model.num_timesteps // self.every + 1) * self.every
 
+        def _on_rollout_start(self) -> None:
+            if self.model.num_timesteps >= self._next:
+                self._next = (self.model.num_timesteps // self.every + 1) * self.every
+                callbacks = (
+                    {} if self.evaluation is None else {"evaluation": self.evaluation.state()}
+                )
+                save_checkpoint(self.model, self.folder, self.keep, callbacks)
+
         def _on_step(self) -> bool:
-            if self.num_timesteps >= self._next:
-                self._next = (self.num_timesteps // self.every + 1) * self.every
-                save_checkpoint(self.model, self.folder, self.keep)
             return True
 
     return HeldOutEval, SaveVecNormalize, Checkpoint
@@ -466,15 +495,30 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
         # The same vectorisation for evaluation (SB3 syncs the normalisation wrapper by wrapper).
         eval_kind = "batched" if settings.vec_env == "batched" else "dummy"
         eval_env = make_vec_env(settings.env_id, hp, 1, VALIDATION_SEED, eval_kind)
+        state = None
         if start is not None:
             files = checkpoint_files(ckpt_dir, start)
             if hp.normalize is not None:
                 env = load_checkpoint_file(files["vecnormalize"], VecNormalize.load, env)
+            if files["state"].is_file():
+                state = load_checkpoint_file(files["state"], read_training_state)
+            else:
+                print(
+                    f"checkpoint {start} predates saved training states: the envs start new "
+                    "episodes (the run continues, not bit for bit)",
+                    file=sys.stderr,
+                )
             model = load_checkpoint_file(
-                files["model"], cls.load, env=env, device="cpu", tensorboard_log=str(out / "tb")
+                files["model"],
+                cls.load,
+                env=env,
+                device="cpu",
+                tensorboard_log=str(out / "tb"),
+                force_reset=state is None,
             )
             if files["replay_buffer"].is_file():
                 load_checkpoint_file(files["replay_buffer"], model.load_replay_buffer)
+            callback_state = {} if state is None else restore_training_state(model, state)
         else:
             if hp.normalize is not None:
                 env = VecNormalize(env, **hp.normalize)
@@ -512,12 +556,19 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
                 deterministic=True,
                 verbose=verbose,
             )
-            if start is not None and (out / "eval" / "evaluations.npz").is_file():
+            if state is not None and "evaluation" in callback_state:
+                evaluation.load_state(callback_state["evaluation"])
+            elif start is not None and (out / "eval" / "evaluations.npz").is_file():
                 evaluation.restore(out / "eval" / "evaluations.npz", up_to=start)
             callbacks.append(evaluation)
         if settings.checkpoint_freq > 0:
             callbacks.append(
-                Checkpoint(ckpt_dir, settings.checkpoint_freq, settings.keep_checkpoints)
+                Checkpoint(
+                    ckpt_dir,
+                    settings.checkpoint_freq,
+                    settings.keep_checkpoints,
+                    evaluation if eval_every > 0 else None,
+                )
             )
         if callback is not None:
             callbacks.append(callback)
@@ -588,7 +639,8 @@ def _commit_finished(out: Path) -> None:
 
 
 def _validation_summary(evaluation) -> dict:
-    """Where the best validation return was reached, and its success rate."""
+    """Where the best validation return was reached, its success rate, and the validation curve
+    (every evaluation's timesteps, mean return and success rate)."""
     means = np.mean(evaluation.evaluations_results, axis=1)
     best = int(np.argmax(means))
     summary = {
@@ -596,8 +648,18 @@ def _validation_summary(evaluation) -> dict:
         "best_timesteps": int(evaluation.evaluations_timesteps[best]),
         "best_mean_return": float(means[best]),
     }
-    if len(evaluation.evaluations_successes) == len(means):
+    successes = len(evaluation.evaluations_successes) == len(means)
+    if successes:
         summary["best_success_rate"] = float(np.mean(evaluation.evaluations_successes[best]))
+    summary["curve"] = [
+        {"timesteps": int(t), "mean_return": float(m)}
+        | (
+            {"success_rate": float(np.mean(evaluation.evaluations_successes[i]))}
+            if successes
+            else {}
+        )
+        for i, (t, m) in enumerate(zip(evaluation.evaluations_timesteps, means))
+    ]
     return summary
 
 
