@@ -21,19 +21,20 @@ One run writes into its output folder ``OUT``:
   held-out validation episodes (:data:`VALIDATION_SEED`), and ``eval/evaluations.npz`` (SB3's
   ``EvalCallback`` log, with ``successes`` from ``info["is_success"]``);
 * ``checkpoints/``: every ``checkpoint_freq`` timesteps (at the next rollout start) the model, its
-  replay buffer (SAC, TD3), the normalisation statistics and the training state; ``checkpoints/latest.json`` names the newest complete one (written
-  last, atomically) and only the newest ``keep_checkpoints`` are kept;
+  replay buffer (SAC, TD3), the normalisation statistics and the training state;
+  ``checkpoints/latest.json`` names the newest complete one (written last, atomically) and only the
+  newest ``keep_checkpoints`` are kept;
 * ``tb/``: TensorBoard logs (``tensorboard --logdir OUT/tb``).
 
 ``resume=True`` continues an interrupted run from its newest complete checkpoint with the same
 settings (the same command plus ``--resume``): the same total timesteps, the same TensorBoard run and
 the same evaluation log, and bit for bit the final model, normalisation statistics and validation
-curve of the run had it not stopped (the checkpoint holds the envs mid-episode, the random generators
-and the callbacks' state: :mod:`baselines.training.checkpoints`, which also says what gSDE and
-Ornstein-Uhlenbeck noise leave out). If the checkpoint ``latest.json`` names is gone, it continues from the newest
-one that is left (and says so); if none is left it fails in one line; with no checkpoint yet it starts
-from 0. The sessions already in ``run.json`` are always kept. One run at a time writes into a folder
-(:class:`baselines.harness.io.RunLock`).
+curve of the run had it not stopped (the checkpoint holds the envs mid-episode, the random
+generators and the callbacks' state: :mod:`baselines.training.checkpoints`, which also says what
+gSDE and Ornstein-Uhlenbeck noise leave out). If the checkpoint ``latest.json`` names is gone, it
+continues from the newest one that is left (and says so); if none is left it fails in one line;
+with no checkpoint yet it starts from 0. The sessions already in ``run.json`` are always kept. One
+run at a time writes into a folder (:class:`baselines.harness.io.RunLock`).
 
 Seeds. Training env ``i`` is seeded ``seed + i`` at its first reset (its later episodes follow its
 ``np_random``), so with ``seed + n_envs <= TRAINING_SEED_LIMIT`` training stays in the seed block
