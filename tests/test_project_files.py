@@ -99,7 +99,8 @@ def requirement_names(requirements):
 def test_the_extras_bring_what_the_readme_runs():
     """tqdm is core (every long command has a bar); rl brings moviepy (RecordVideo); zoo brings
     rl-zoo3 at the version the configs are written for and what enjoy / -optimize import; dev
-    installs all of them and the docs toolchain."""
+    installs all of them and the docs toolchain; ray (the Ray backend) and stats (rliable) are extras,
+    the core install is free of Ray and torch."""
     project = PYPROJECT["project"]
     extras = project["optional-dependencies"]
     assert "tqdm" in requirement_names(project["dependencies"])
@@ -109,7 +110,12 @@ def test_the_extras_bring_what_the_readme_runs():
     assert "rl-zoo3==2.9.2" in extras["zoo"]
     assert {"requests", "pandas", "vision-avoid-env"} <= requirement_names(extras["zoo"])
     assert {"sphinx", "furo", "myst-parser"} <= requirement_names(extras["docs"])
-    assert "vision-avoid-env[rl,zoo,docs]" in extras["dev"]
+    assert "vision-avoid-env[rl,zoo,docs,ray]" in extras["dev"]
+    assert "ray" in requirement_names(extras["ray"]) and "rliable" in requirement_names(
+        extras["stats"]
+    )
+    assert "vision-avoid-env[stats]" in extras["rl"]  # learned agents are shown over their seeds
+    assert not {"ray", "torch", "rliable"} & requirement_names(project["dependencies"])
 
 
 def test_an_installed_wheel_finds_its_configs_by_name_from_any_folder(wheel, tmp_path):

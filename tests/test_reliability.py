@@ -13,10 +13,12 @@ from pathlib import Path
 
 import pytest
 
+import baselines.harness.backends as backends
 import baselines.harness.evaluation as evaluation
 from baselines.commands.cli import main
 from baselines.harness import io as results_io
-from baselines.harness.evaluation import EpisodeCache, EpisodeTask, WorkerError, run_tasks
+from baselines.harness.backends import WorkerError
+from baselines.harness.evaluation import EpisodeCache, EpisodeTask, run_tasks
 from baselines.harness.io import OutputError, RunLock, check_committed
 from vision_avoid_env.config import ConfigError, read_yaml
 
@@ -315,7 +317,7 @@ def test_pool_start_failure_is_one_line(monkeypatch):
     def read_only_shm(*args, **kwargs):
         raise OSError(30, "Read-only file system")
 
-    monkeypatch.setattr(evaluation, "ProcessPoolExecutor", read_only_shm)
+    monkeypatch.setattr(backends, "ProcessPoolExecutor", read_only_shm)
     with pytest.raises(WorkerError, match="cannot start worker processes .*--workers 1"):
         run_tasks(TASKS, workers=2)
 

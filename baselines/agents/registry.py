@@ -22,7 +22,7 @@ from typing import Any
 from vision_avoid_env.config import EnvConfig
 
 from ..errors import UsageError
-from .learned.loading import SHIPPED_MODELS
+from .learned.loading import SHIPPED_MODELS, shipped_folder, shipped_seeds
 from .protocol import Agent
 from .reference.bounds import DANGER_RADIUS_RULES
 from .settings import AgentSettings, as_agent_settings
@@ -109,6 +109,17 @@ AGENTS: dict[str, AgentEntry] = {
         )
         for name, model in SHIPPED_MODELS.items()
     },
+    # One entry per shipped training seed of each (the default one included), for the aggregates.
+    **{
+        f"{name}@seed-{k}": AgentEntry(
+            "baselines.agents.learned.loading:load_shipped_agent",
+            f"{model.description}, training seed {k}",
+            "learned",
+            kwargs={"name": name, "training_seed": k},
+        )
+        for name, model in SHIPPED_MODELS.items()
+        for k in shipped_seeds(name)
+    },
 }
 
 
@@ -143,6 +154,24 @@ def make_agent(name: str, settings: AgentSettings | EnvConfig, seed: int = 0, **
 def danger_radius_variants() -> dict[str, str]:
     """Danger-radius rule -> the registry name of the variant built with it (Remark 2's trade-off)."""
     return {e.kwargs["danger_radius"]: n for n, e in AGENTS.items() if "danger_radius" in e.kwargs}
+
+
+def training_runs(names) -> dict[str, list[str]]:
+    """The learned agents among ``names`` grouped by shipped model: ``{"ppo": ["ppo@seed-0",
+    "ppo@seed-1"]}``, one name per training seed (``ppo`` and the entry of its default seed are one
+    run: the first given is kept). The results of a group are aggregated over its seeds."""
+    groups: dict[str, dict[int, str]] = {}
+    for name in names:
+        entry = AGENTS.get(name)
+        if entry is None or entry.family != "learned" or "name" not in entry.kwargs:
+            continue
+        model = entry.kwargs["name"]
+        seed = entry.kwargs.get("training_seed")
+        if seed is None:  # the default folder: its seed is the one whose folder it is
+            seeds = {folder: k for k, folder in shipped_seeds(model).items()}
+            seed = seeds.get(shipped_folder(model), -1)
+        groups.setdefault(model, {}).setdefault(seed, name)
+    return {model: list(by_seed.values()) for model, by_seed in groups.items()}
 
 
 def is_privileged(name: str) -> bool:

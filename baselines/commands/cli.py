@@ -23,7 +23,7 @@ import threading
 
 from ..errors import BAD_INPUT, Terminated
 from ..extras import rl_extra_hint
-from ..harness.evaluation import WorkerError
+from ..harness.backends import WorkerError
 
 #: The distribution's name on PyPI (``pip install vision-avoid-env``).
 DISTRIBUTION = "vision-avoid-env"
@@ -42,6 +42,10 @@ COMMANDS = {
     "train": (
         "baselines.commands.train",
         "train a learned baseline (SB3: ppo, sac, td3, recurrent-ppo)",
+    ),
+    "sweep": (
+        "baselines.commands.sweep",
+        "train one algorithm over several seeds, evaluate the runs, aggregate over seeds",
     ),
     "estimators": (
         "baselines.commands.estimators",

@@ -27,10 +27,16 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from ..agents.registry import AGENTS, available_agents, is_privileged
+from ..agents.registry import AGENTS, available_agents, is_privileged, training_runs
 from ..errors import UsageError
 from ..extras import rl_extra_installed
 from ..harness import plots
+from ..harness.aggregate import (
+    aggregate_grid,
+    performance_profile_figure,
+    profile_scores,
+    seeds_table,
+)
 from ..harness.episode import check_agent
 from ..harness.evaluation import EpisodeCache, evaluate_grid, write_evaluation
 from ..harness.io import (
@@ -45,8 +51,10 @@ from ..harness.io import (
     write_png,
 )
 from ..harness.suites import check_seed_range, get_suite, load_suites
-from .evaluate import check_counts
+from .evaluate import add_backend_arguments, backend_from_args, check_counts
 
+#: Non-learned agents shown beside the learned aggregates (one run each, per-episode intervals).
+BESIDE = ("reference",)
 #: Suites of the default grid.
 DEFAULT_SUITES = ("standard", "paper")
 #: Columns of ``table.csv``: each metric followed by its interval bounds where it has one.
@@ -70,19 +78,28 @@ def left_out_agents() -> dict[str, list[str]]:
     """The learned agents (registry family ``learned``) the default grid leaves out, by reason (one
     line each): all of them without the ``rl`` extra (torch, SB3), else those whose model is not
     shipped."""
-    from ..agents.learned.loading import MODELS_DIR
+    from ..agents.learned.loading import MODELS_DIR, shipped_folder
 
     learned = [name for name in available_agents() if AGENTS[name].family == "learned"]
     if not rl_extra_installed():
         return {"the rl extra is not installed (pip install 'vision-avoid-env[rl]')": learned}
-    missing = [name for name in learned if not (MODELS_DIR / name / "model.zip").is_file()]
+    missing = [
+        name
+        for name in learned
+        if "training_seed" not in AGENTS[name].kwargs
+        and not (shipped_folder(name) / "model.zip").is_file()
+    ]
     return {f"no model shipped in {MODELS_DIR}": missing} if missing else {}
 
 
 def default_agents() -> list[str]:
-    """Every registered agent but those :func:`left_out_agents` names."""
+    """Every registered agent but those :func:`left_out_agents` names; a learned model by its
+    training seeds (``ppo@seed-<k>``, its default seed included), not by its bare name."""
     left_out = {name for names in left_out_agents().values() for name in names}
-    return [name for name in available_agents() if name not in left_out]
+    learned_by_name = {
+        n for n, e in AGENTS.items() if e.family == "learned" and "training_seed" not in e.kwargs
+    }
+    return [n for n in available_agents() if n not in left_out and n not in learned_by_name]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -106,8 +123,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--episodes", type=int, default=None, help="episodes per cell (default: each suite's)"
     )
     parser.add_argument("--seed", type=int, default=0, help="shift of every suite's seed range")
-    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    add_backend_arguments(parser)
     parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument(
+        "--per-seed",
+        action="store_true",
+        help="also list each training seed of a learned agent in table.md (always in table.csv)",
+    )
     parser.add_argument(
         "--resume",
         action="store_true",
@@ -245,6 +267,7 @@ def run(args: argparse.Namespace) -> int:
     suites = [get_suite(name, all_suites) for name in split_names(args.suites, "suites")]
     for suite in suites:
         check_seed_range(suite.episodes if args.episodes is None else args.episodes, args.seed)
+    backend = backend_from_args(args)
     out = prepare_out_dir(args.out)
     with RunLock(out):
         cache = EpisodeCache(out / ".episodes", resume=args.resume)
@@ -257,24 +280,54 @@ def run(args: argparse.Namespace) -> int:
             trajectories="first",
             progress=True,
             cache=cache,
+            backend=backend,
         )
-        table, written = write_comparison(out, evaluations, agents, suites, args.seed)
+        table, written = write_comparison(
+            out, evaluations, agents, suites, args.seed, per_seed=args.per_seed
+        )
         cache.remove()
     print(table, end="")
     print(f"wrote {out}/table.md, table.csv, summary.json and {len(written)} plots")
     return 0
 
 
-def write_comparison(out, evaluations, agents, suites, seed: int) -> tuple[str, list]:
+def write_comparison(
+    out, evaluations, agents, suites, seed: int, per_seed: bool = False
+) -> tuple[str, list]:
     """Write every cell (``runs/<suite>/<agent>/``), then the tables, plots and ``summary.json`` of
-    the grid, committed with ``manifest.json`` last; return the Markdown table and the plots."""
+    the grid, committed with ``manifest.json`` last; return the Markdown table and the plots.
+
+    Learned agents are aggregated over their training seeds
+    (:func:`baselines.agents.registry.training_runs`, :mod:`baselines.harness.aggregate`): a
+    second table in ``table.md`` (IQM and mean, stratified bootstrap intervals, with the agents of
+    :data:`BESIDE` and their per-episode intervals), ``aggregate.json`` and
+    ``performance_profile.png``; their per-seed rows are in ``table.md`` with ``per_seed`` only."""
     uncommit_folder(out)
     cells = []
     for e in evaluations:
         cell = FilePath("runs") / e.suite.name / e.agent
         write_evaluation(out / cell, e)
         cells.append((cell / MANIFEST).as_posix())  # the grid's manifest covers the cells' ones
-    table = markdown_table(evaluations)
+    groups = training_runs(agents)
+    learned = {a for runs in groups.values() for a in runs}
+    shown = [
+        e
+        for e in evaluations
+        if per_seed or AGENTS.get(e.agent) is None or AGENTS[e.agent].family != "learned"
+    ]
+    table = markdown_table(shown)
+    extra = []
+    if groups:
+        beside = [a for a in BESIDE if a in agents]
+        used = [e for e in evaluations if e.agent in learned or e.agent in beside]
+        data = aggregate_grid(used, groups, beside)
+        table += "\nLearned agents over their training seeds:\n\n" + seeds_table(data)
+        write_json(out / "aggregate.json", data)
+        scores = profile_scores(used, groups, beside)
+        extra = [
+            "aggregate.json",
+            write_png(out / "performance_profile.png", performance_profile_figure(scores)).name,
+        ]
     write_csv(out / "table.csv", table_rows(evaluations), table_columns())
     atomic_write_text(out / "table.md", table)
     written = write_plots(out, evaluations)
@@ -289,6 +342,6 @@ def write_comparison(out, evaluations, agents, suites, seed: int) -> tuple[str, 
             },
         },
     )
-    names = [*cells, "table.csv", "table.md", *(p.name for p in written), "summary.json"]
+    names = [*cells, "table.csv", "table.md", *(p.name for p in written), *extra, "summary.json"]
     commit_folder(out, names)
     return table, written

@@ -3,6 +3,7 @@
 Example::
 
     vision-avoid evaluate --agent naive --suite standard --episodes 20 --workers 2 --out results/naive
+    vision-avoid evaluate --agent ppo --suite standard --backend ray --address auto --out results/ppo
 
 Episode ``i`` uses scenario seed ``seed_start + S + i`` of the suite's block (``--seed S``, default 0).
 ``--save-trajectories`` also writes ``trajectories/episode_<i>_seed_<seed>.npz`` per episode (fields
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import UsageError
+from ..harness.backends import BACKENDS, Backend
 from ..harness.episode import check_agent
 from ..harness.evaluation import EpisodeCache, evaluate, write_evaluation
 from ..harness.io import RunLock, prepare_out_dir
@@ -43,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=int, default=0, help="shift of the suite's seed range (default 0)"
     )
-    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    add_backend_arguments(parser)
     parser.add_argument(
         "--save-trajectories", action="store_true", help="write one NPZ per episode"
     )
@@ -53,6 +55,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="keep the episodes an interrupted run of the same command finished in --out",
     )
+
+
+def add_backend_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--workers``, ``--backend`` and ``--address``: where the jobs run
+    (:mod:`baselines.harness.backends`)."""
+    parser.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="local",
+        help="local (this machine, --workers processes) or ray (a Ray cluster; the ray extra)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="with --backend ray: 'auto', host:port of the head node, or none for a local "
+        "Ray instance started for the run",
+    )
+
+
+def backend_from_args(args: argparse.Namespace) -> Backend:
+    """The :class:`~baselines.harness.backends.Backend` of the flags, checked (Ray importable)."""
+    if args.backend == "ray" and args.workers != 1:
+        raise UsageError("--workers is for --backend local (Ray schedules its own workers)")
+    backend = Backend(args.backend, args.workers, args.address)
+    backend.check()
+    return backend
 
 
 def check_counts(episodes: int | None, workers: int, seed: int) -> None:
@@ -81,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
     suite = get_suite(args.suite)
     check_seed_range(suite.episodes if args.episodes is None else args.episodes, args.seed)
     check_agent(args.agent)
+    backend = backend_from_args(args)
     out = prepare_out_dir(args.out)
     with RunLock(out):
         cache = EpisodeCache(out / ".episodes", resume=args.resume)
@@ -93,6 +123,7 @@ def run(args: argparse.Namespace) -> int:
             keep_trajectories=args.save_trajectories,
             progress=True,
             cache=cache,
+            backend=backend,
         )
         summary = write_evaluation(out, evaluation)
         cache.remove()

@@ -24,6 +24,25 @@ import sys
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The flags of ``train``."""
+    from ..training.training import TrainSettings
+
+    add_run_arguments(parser)
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=TrainSettings("ppo").seed,
+        help="seed of the model and the envs (default 0)",
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the run in --out from its newest checkpoint"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (default 0)")
+    parser.add_argument("--out", required=True, help="output folder of the run")
+
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags that define a run besides its seed (shared with ``sweep``)."""
     from ..training.training import ALGOS, MAX_EVAL_FREQ, MIN_EVALUATIONS, VEC_ENVS, TrainSettings
 
     d = TrainSettings("ppo")
@@ -41,16 +60,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="total env steps (default: the file's n_timesteps)",
     )
     parser.add_argument(
-        "--seed", type=int, default=d.seed, help="seed of the model and the envs (default 0)"
-    )
-    parser.add_argument(
         "--n-envs", type=int, default=None, help="parallel envs (default: the file's n_envs)"
     )
     parser.add_argument(
         "--vec-env", choices=VEC_ENVS, default=d.vec_env, help="vectorisation (default dummy)"
-    )
-    parser.add_argument(
-        "--resume", action="store_true", help="continue the run in --out from its newest checkpoint"
     )
     parser.add_argument(
         "--eval-freq",
@@ -83,13 +96,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=d.torch_threads,
         help=f"torch threads (default {d.torch_threads})",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (default 0)")
-    parser.add_argument("--out", required=True, help="output folder of the run")
 
 
-def settings_from_args(args: argparse.Namespace):
-    """The :class:`~baselines.training.training.TrainSettings` of parsed flags."""
+def settings_from_args(args: argparse.Namespace, seed: int | None = None):
+    """The :class:`~baselines.training.training.TrainSettings` of parsed flags (``seed``: instead
+    of ``--seed``)."""
     from ..training.training import TrainSettings
 
     return TrainSettings(
@@ -97,7 +108,7 @@ def settings_from_args(args: argparse.Namespace):
         config=args.config,
         env_id=args.env,
         timesteps=args.timesteps,
-        seed=args.seed,
+        seed=args.seed if seed is None else seed,
         n_envs=args.n_envs,
         vec_env=args.vec_env,
         eval_freq=args.eval_freq,

@@ -7,11 +7,12 @@ into ``summary.json``.
 
 Determinism. Every episode is independent: a fresh env reset with the episode's seed and a fresh
 agent built with that same seed (so even ``random`` draws the same actions), in whatever process.
-The pool (``workers > 1``, ``spawn`` start method) receives only names, seeds and config overrides and
-rebuilds everything itself; results are put back in episode order. So ``episodes.csv`` is identical for
-any worker count, except the timing column :data:`TIMING_COLUMNS` (wall-clock time). Workers know
-the agents of the registry table (:data:`baselines.agents.registry.AGENTS`); one registered at run
-time by a script is
+The episodes run on a :class:`~baselines.harness.backends.Backend`: this process, a local process
+pool (``workers > 1``) or a Ray cluster (``--backend ray``), one job per episode. A job receives only
+names, seeds and config overrides (:class:`EpisodeTask`) and rebuilds everything itself; results are
+put back in episode order. So ``episodes.csv`` is identical for any worker count and either backend,
+except the timing column :data:`TIMING_COLUMNS` (wall-clock time). Workers know the agents of the
+registry table (:data:`baselines.agents.registry.AGENTS`); one registered at run time by a script is
 unknown to them (use ``workers=1`` for it).
 
 Files (each written atomically by :mod:`baselines.harness.io`): ``trajectories/*.npz`` (when kept),
@@ -22,10 +23,9 @@ episode is kept in ``.episodes/`` (:class:`EpisodeCache`), so ``--resume`` after
 only the episodes that had not finished, with the same inputs; the commands remove ``.episodes/`` once
 the results are committed.
 
-Processes. Workers end themselves when the process that started them is gone (even SIGKILLed), so an
-interrupted run leaves none behind; a worker that dies mid-run (killed, out of memory) has its
-episodes run once more in a fresh pool, and a second death ends the run with a one-line
-:class:`WorkerError` (finished episodes stay in the cache for ``--resume``).
+Processes. A worker that dies mid-run (killed, out of memory) has its episodes run once more, and a
+second death ends the run with a one-line :class:`~baselines.harness.backends.WorkerError`
+(finished episodes stay in the cache for ``--resume``); see :mod:`baselines.harness.backends`.
 """
 
 from __future__ import annotations
@@ -33,16 +33,11 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import multiprocessing
 import os
 import pickle
 import shutil
 import sys
-import threading
-import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
@@ -54,6 +49,7 @@ from vision_avoid_env.config import make_config
 from ..agents.registry import AGENTS
 from ..errors import BAD_INPUT, UsageError
 from ..extras import rl_extra_hint
+from .backends import Backend
 from .episode import EpisodeResult, check_agent, run_episode
 from .io import (
     atomic_write_bytes,
@@ -156,10 +152,6 @@ def run_task(task: EpisodeTask) -> EpisodeResult:
     return result
 
 
-class WorkerError(RuntimeError):
-    """The worker processes cannot run the episodes (they cannot start, or one died twice): one line."""
-
-
 def package_version() -> str:
     """The installed version of this project (part of what a cached episode depends on)."""
     from importlib.metadata import PackageNotFoundError, version
@@ -173,14 +165,15 @@ def package_version() -> str:
 def agent_files(agent: str) -> list[FilePath]:
     """The files an agent is loaded from: none for a registered built-in one or a
     ``module:factory``; ``model.zip``, ``run.json`` and the normalisation statistics for a learned
-    one (a shipped name or a model path)."""
-    from ..agents.learned.loading import MODELS_DIR, SHIPPED_MODELS, model_files
+    one (a shipped name, one of its training seeds, or a model path)."""
+    from ..agents.learned.loading import model_files, shipped_folder
 
-    if agent in SHIPPED_MODELS:
-        if not (MODELS_DIR / agent / "model.zip").is_file():
+    entry = AGENTS.get(agent)
+    if entry is not None and entry.family == "learned" and "name" in entry.kwargs:
+        where = shipped_folder(entry.kwargs["name"], entry.kwargs.get("training_seed"))
+        if not (where / "model.zip").is_file():
             return []
-        where = MODELS_DIR / agent
-    elif agent in AGENTS or not os.path.exists(agent):
+    elif entry is not None or not os.path.exists(agent):
         return []
     else:
         where = agent
@@ -248,18 +241,6 @@ class EpisodeCache:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
-def _watch_parent(parent: int) -> None:
-    """Worker initializer: a thread that ends this worker as soon as its parent process is gone
-    (``os.getppid()`` changes when the parent dies, even by SIGKILL)."""
-
-    def watch() -> None:
-        while os.getppid() == parent:
-            time.sleep(0.5)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
-
-
 def _progress_bar(total: int, done: int, desc: str, enabled: bool):
     """A tqdm bar on stderr starting at ``done`` (episodes kept from an interrupted run), or None
     when disabled or tqdm is not installed."""
@@ -280,13 +261,14 @@ def run_tasks(
     progress: bool = False,
     desc: str = "episodes",
     cache: EpisodeCache | None = None,
+    backend: Backend | None = None,
 ) -> list[EpisodeResult]:
-    """Run ``tasks`` with ``workers`` processes (1: in this process); results in task order.
+    """Run ``tasks`` on ``backend`` (default: ``workers`` local processes, 1: this process); results
+    in task order.
 
     With a ``cache``, tasks it already holds are not run again and every finished one is stored.
     """
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    backend = Backend("local", workers) if backend is None else backend
     results: list[EpisodeResult | None] = [None] * len(tasks)
     if cache is not None:
         results = [cache.load(task) for task in tasks]
@@ -299,7 +281,8 @@ def run_tasks(
     todo = [i for i, r in enumerate(results) if r is None]
     bar = _progress_bar(len(tasks), len(tasks) - len(todo), desc, progress)
 
-    def finish(i: int, result: EpisodeResult) -> None:
+    def finish(j: int, result: EpisodeResult) -> None:
+        i = todo[j]
         results[i] = result
         if cache is not None:
             cache.store(tasks[i], result)
@@ -307,54 +290,11 @@ def run_tasks(
             bar.update(1)
 
     try:
-        if workers == 1 or len(todo) <= 1:
-            for i in todo:
-                finish(i, run_task(tasks[i]))
-        else:
-            for attempt in (1, 2):
-                left = [i for i in todo if results[i] is None]
-                try:
-                    _run_in_pool(tasks, left, workers, finish)
-                    break
-                except BrokenProcessPool:
-                    left = [i for i in todo if results[i] is None]
-                    if attempt == 2:
-                        raise WorkerError(
-                            f"a worker process died twice (killed, or out of memory); {len(left)} "
-                            "episodes did not finish (the finished ones are kept for --resume)"
-                        ) from None
-                    print(
-                        f"a worker process died; running its {len(left)} unfinished episodes again",
-                        file=sys.stderr,
-                    )
+        backend.run(run_task, [tasks[i] for i in todo], finish)
     finally:
         if bar is not None:
             bar.close()
     return results
-
-
-def _run_in_pool(tasks, todo: list[int], workers: int, finish) -> None:
-    """Run ``tasks[i]`` for ``i`` in ``todo`` in a fresh ``spawn`` pool, calling ``finish(i, result)``."""
-    context = multiprocessing.get_context("spawn")
-    try:
-        pool = ProcessPoolExecutor(
-            min(workers, len(todo)),
-            mp_context=context,
-            initializer=_watch_parent,
-            initargs=(os.getpid(),),
-        )
-    except OSError as exc:
-        raise WorkerError(
-            f"cannot start worker processes ({exc.strerror or exc}); run with --workers 1"
-        ) from None
-    with pool:
-        futures = {pool.submit(run_task, tasks[i]): i for i in todo}
-        try:
-            for future in as_completed(futures):
-                finish(futures[future], future.result())
-        except BaseException:
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
 
 
 # ---------------------------------------------------------------------------------- evaluations
@@ -389,12 +329,14 @@ def evaluate_grid(
     trajectories: str = "none",
     progress: bool = False,
     cache: EpisodeCache | None = None,
+    backend: Backend | None = None,
 ) -> list[Evaluation]:
-    """Evaluate every agent on every suite (one shared pool); one :class:`Evaluation` per pair.
+    """Evaluate every agent on every suite (one shared set of jobs); one :class:`Evaluation` per pair.
 
     ``episodes`` defaults to each suite's own count; ``seed`` shifts every suite's seed range;
     ``trajectories`` keeps the trajectories of ``"none"``, the ``"first"`` or ``"all"`` episodes;
-    ``cache`` (see :class:`EpisodeCache`) makes the run resumable.
+    ``cache`` (see :class:`EpisodeCache`) makes the run resumable; ``backend`` says where the
+    episodes run (default: ``workers`` local processes, see :func:`run_tasks`).
     """
     if trajectories not in ("none", "first", "all"):
         raise ValueError(f"trajectories must be 'none', 'first' or 'all', got {trajectories!r}")
@@ -410,7 +352,7 @@ def evaluate_grid(
                 tasks.append(EpisodeTask(name, suite.name, suite.env, suite.agent, s, i, keep))
             spans.append((begin, len(tasks)))
             evaluations.append(Evaluation(name, suite, seed))
-    results = run_tasks(tasks, workers, progress, desc="evaluate", cache=cache)
+    results = run_tasks(tasks, workers, progress, "evaluate", cache, backend)
     for evaluation, (begin, end) in zip(evaluations, spans):
         evaluation.results = results[begin:end]
     return evaluations
@@ -425,13 +367,15 @@ def evaluate(
     keep_trajectories: bool = False,
     progress: bool = False,
     cache: EpisodeCache | None = None,
+    backend: Backend | None = None,
 ) -> Evaluation:
     """Evaluate ``agent`` on ``suite`` (see :func:`evaluate_grid`)."""
     check_seed_range(suite.episodes if episodes is None else episodes, seed)
     trajectories = "all" if keep_trajectories else "none"
-    return evaluate_grid([agent], [suite], episodes, seed, workers, trajectories, progress, cache)[
-        0
-    ]
+    (evaluation,) = evaluate_grid(
+        [agent], [suite], episodes, seed, workers, trajectories, progress, cache, backend
+    )
+    return evaluation
 
 
 def _rate(rows, key: str) -> tuple[float, tuple[float, float]]:

@@ -3,6 +3,7 @@
 Usage::
 
     python -m baselines.training.shipping --run runs/ppo --name ppo
+    python -m baselines.training.shipping --sweep runs/sweep-ppo --name ppo
 
 copies the run's best validation model (``best/``; ``--source final`` takes ``model.zip``; saved
 without optimiser state, see :func:`inference_copy`) with its ``VecNormalize`` statistics and
@@ -12,6 +13,13 @@ registry name on the ``standard`` suite with the evaluation harness (the numbers
 and writes ``card.json``: algorithm, env id and config, hyperparameters, timesteps, seed, wall time,
 library versions, the commands that reproduce it and the measured success and collision rates with
 their 95% intervals.
+
+``--sweep`` ships the further training seeds of a model from a sweep folder
+(:mod:`baselines.training.sweep`): every finished ``seed-<k>/`` run except the default folder's own
+seed goes to ``baselines/models/<name>/seeds/seed-<k>/``
+(:data:`~baselines.agents.learned.loading.SEEDS_DIR`), each evaluated by its path and given its
+card; the registry then lists it as ``<name>@seed-<k>``. The runs must have the default folder's
+algorithm, env and hyperparameters (else a one-line error).
 """
 
 from __future__ import annotations
@@ -24,7 +32,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from ..agents.learned.loading import MODELS_DIR, SHIPPED_MODELS, algo_class
+from ..agents.learned.loading import MODELS_DIR, SEEDS_DIR, SHIPPED_MODELS, algo_class
+from ..agents.manifest import MANIFEST
 from ..errors import BAD_INPUT, FileError, UsageError
 from ..harness.io import commit_folder, uncommit_folder, write_json
 
@@ -32,13 +41,22 @@ from ..harness.io import commit_folder, uncommit_folder, write_json
 SHIPPED_FILES = ("model.zip", "vecnormalize.pkl", "run.json")
 
 
-def copy_model(run: Path, name: str, source: str = "best", models_dir: Path = MODELS_DIR) -> Path:
-    """Copy the run's ``best`` (or ``final``) model, its statistics and ``run.json``; return the folder."""
+def copy_model(
+    run: Path,
+    name: str,
+    source: str = "best",
+    models_dir: Path = MODELS_DIR,
+    training_seed: int | None = None,
+) -> Path:
+    """Copy the run's ``best`` (or ``final``) model, its statistics and ``run.json`` into model
+    ``name``'s folder (or its ``seeds/seed-<training_seed>/``); return the folder."""
     folder = run / "best" if source == "best" else run
     model = folder / ("best_model.zip" if source == "best" else "model.zip")
     if not model.is_file():
         raise FileError(f"'{model}' does not exist (is '{run}' a finished training run?)")
     target = models_dir / name
+    if training_seed is not None:
+        target = target / SEEDS_DIR / f"seed-{training_seed}"
     target.mkdir(parents=True, exist_ok=True)
     uncommit_folder(target)  # committed again, with the new files, by manifest.json
     for stale in SHIPPED_FILES + ("card.json",):
@@ -68,8 +86,11 @@ def inference_copy(source: Path, target: Path, algo: str) -> None:
     model.save(target)
 
 
-def model_card(name: str, run: Path, source: str, summary: dict) -> dict:
-    """The card of shipped model ``name`` trained in ``run``, with its ``standard`` suite summary."""
+def model_card(
+    name: str, run: Path, source: str, summary: dict, training_seed: int | None = None
+) -> dict:
+    """The card of shipped model ``name`` (of ``training_seed``: one of its further seeds) trained
+    in ``run``, with its ``standard`` suite summary."""
     import vision_avoid_env
     from vision_avoid_env.config import make_config
 
@@ -80,8 +101,15 @@ def model_card(name: str, run: Path, source: str, summary: dict) -> dict:
     selected = validation.get("best_timesteps") if source == "best" else record["final_timesteps"]
     wall = record["wall_time_s"]
     ci = summary["ci"]
+    agent = name if training_seed is None else f"{name}@seed-{training_seed}"
+    ship = (
+        f"python -m baselines.training.shipping --run {run} --name {name} --source {source}"
+        if training_seed is None
+        else f"python -m baselines.training.shipping --sweep {run.parent} --name {name} "
+        f"--source {source}"
+    )
     return {
-        "name": name,
+        "name": agent,
         "description": SHIPPED_MODELS[name][2],
         "algorithm": record["sb3_class"],
         "policy": hp["policy"],
@@ -97,6 +125,9 @@ def model_card(name: str, run: Path, source: str, summary: dict) -> dict:
             "validation": validation,
         },
         "seed": record["seed"],
+        "seed_role": "the default seed of its name"
+        if training_seed is None
+        else f"a further training seed; `--agent {name}` loads the default one",
         "wall_time_s": wall,
         "wall_time": f"{wall / 60:.1f} min of training",
         "hardware": (
@@ -106,8 +137,8 @@ def model_card(name: str, run: Path, source: str, summary: dict) -> dict:
         "versions": record["versions"],
         "reproduce": {
             "train": record["command"],
-            "ship": f"python -m baselines.training.shipping --run {run} --name {name} --source {source}",
-            "evaluate": f"vision-avoid evaluate --agent {name} --suite standard --out results/{name}",
+            "ship": ship,
+            "evaluate": f"vision-avoid evaluate --agent {agent} --suite standard --out results/{agent}",
         },
         "evaluation": {
             "suite": summary["suite"],
@@ -146,18 +177,78 @@ def ship(run: Path, name: str, source: str = "best", workers: int = 1, episodes=
     )
     summary = write_evaluation(prepare_out_dir(run / "eval-standard"), evaluation)
     card = model_card(name, run, source, summary)
+    _write_card(target, card)
+    return card
+
+
+def _write_card(target: Path, card: dict) -> None:
     write_json(target / "card.json", card)
     for name in SHIPPED_FILES + ("card.json",):
         if (target / name).is_file():
             (target / name).chmod(0o644)
-    return card
+
+
+def ship_sweep(
+    sweep: Path,
+    name: str,
+    source: str = "best",
+    workers: int = 1,
+    episodes=None,
+    models_dir: Path = MODELS_DIR,
+) -> dict[int, dict]:
+    """Ship every finished run of ``sweep`` but the default folder's seed as a further training
+    seed of ``name`` (module docstring); return seed -> card."""
+    from ..agents.manifest import check_committed
+    from ..harness.evaluation import evaluate, write_evaluation
+    from ..harness.io import prepare_out_dir
+    from ..harness.suites import get_suite
+
+    if name not in SHIPPED_MODELS:
+        raise UsageError(f"unknown shipped model '{name}' (known: {', '.join(SHIPPED_MODELS)})")
+    default = _read_record(models_dir / name / "run.json")
+    cards = {}
+    for run in sorted(Path(sweep).glob("seed-*")):
+        if not (run / MANIFEST).is_file():
+            print(f"shipping: {run} has not finished: left out", file=sys.stderr)
+            continue
+        check_committed(run)
+        record = _read_record(run / "run.json")
+        if record["seed"] == default["seed"]:
+            continue  # the default folder's own seed
+        same = ("algo", "env_id", "hyperparams")
+        differ = [k for k in same if record.get(k) != default.get(k)]
+        if differ:
+            raise UsageError(
+                f"'{run}' is not a further seed of '{name}': its {', '.join(differ)} differ"
+            )
+        target = copy_model(run, name, source, models_dir, training_seed=record["seed"])
+        evaluation = evaluate(
+            str(target), get_suite("standard"), episodes=episodes, workers=workers, progress=True
+        )
+        summary = write_evaluation(prepare_out_dir(run / "eval-standard"), evaluation)
+        summary["policy"] = f"{name}@seed-{record['seed']}"
+        card = model_card(name, run, source, summary, training_seed=record["seed"])
+        _write_card(target, card)
+        cards[record["seed"]] = card
+    return cards
+
+
+def _read_record(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise FileError(f"cannot read '{path}': {exc}") from None
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m baselines.training.shipping", description=__doc__
     )
-    parser.add_argument("--run", required=True, help="training output folder")
+    where = parser.add_mutually_exclusive_group(required=True)
+    where.add_argument("--run", help="training output folder (ships the default folder)")
+    where.add_argument(
+        "--sweep", help="sweep folder (ships its finished seeds but the default one)"
+    )
     parser.add_argument(
         "--name", required=True, choices=list(SHIPPED_MODELS), help="shipped model name"
     )
@@ -168,16 +259,24 @@ def main(argv=None) -> int:
     )
     args = parser.parse_args(argv)
     try:
-        card = ship(Path(args.run), args.name, args.source, args.workers, args.episodes)
+        if args.sweep is not None:
+            cards = ship_sweep(
+                Path(args.sweep), args.name, args.source, args.workers, args.episodes
+            )
+        else:
+            cards = {
+                None: ship(Path(args.run), args.name, args.source, args.workers, args.episodes)
+            }
     except BAD_INPUT as exc:  # anything else is a bug: its traceback
         print(f"shipping: error: {exc}", file=sys.stderr)
         return 2
-    ev = card["evaluation"]
-    print(
-        f"{args.name}: success {ev['success_rate']:.3f} {ev['success_ci95']}, "
-        f"collision {ev['collision_rate']:.3f} {ev['collision_ci95']} on {ev['episodes']} "
-        f"standard episodes; wrote {MODELS_DIR / args.name / 'card.json'}"
-    )
+    for card in cards.values():
+        ev = card["evaluation"]
+        print(
+            f"{card['name']}: success {ev['success_rate']:.3f} {ev['success_ci95']}, "
+            f"collision {ev['collision_rate']:.3f} {ev['collision_ci95']} on {ev['episodes']} "
+            f"standard episodes"
+        )
     return 0
 
 

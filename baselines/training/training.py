@@ -428,7 +428,7 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
                 _commit_finished(out)
                 return record
             raise UsageError(f"the run in '{out}' is complete; there is nothing to resume")
-        _check_same_run(record, settings, raw)
+        check_same_run(record, settings, raw)
         start = resume_point(ckpt_dir)
         if start is None:
             print(
@@ -601,8 +601,11 @@ def _validation_summary(evaluation) -> dict:
     return summary
 
 
-def _check_same_run(record: dict, settings: TrainSettings, raw: dict) -> None:
-    """Refuse to resume a run with other settings or hyperparameters than it started with."""
+def check_same_run(
+    record: dict, settings: TrainSettings, raw: dict, action: str = "--resume must repeat"
+) -> None:
+    """Refuse to resume (or adopt, ``action``) a run with other settings or hyperparameters than
+    it started with: a one-line :class:`~baselines.errors.UsageError` naming what differs."""
     stored = record.get("settings", {})
     now = asdict(settings)
     diff = [k for k in now if k != "config" and stored.get(k) != now[k]]
@@ -610,5 +613,5 @@ def _check_same_run(record: dict, settings: TrainSettings, raw: dict) -> None:
         diff.append(f"hyperparameters in {settings.config_path}")
     if diff:
         raise UsageError(
-            f"--resume must repeat the run's settings; these differ from run.json: {', '.join(diff)}"
+            f"{action} the run's settings; these differ from run.json: {', '.join(diff)}"
         )

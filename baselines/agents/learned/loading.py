@@ -8,7 +8,12 @@ training wrappers on the raw observations (:func:`baselines.agents.learned.wrapp
 normalises them with the saved statistics (frozen) and acts deterministically; recurrent models keep
 their LSTM state over the episode.
 
-Shipped models live in ``baselines/models/<name>/`` (:data:`SHIPPED_MODELS`) with a ``card.json``.
+Shipped models live in ``baselines/models/<name>/`` (:data:`SHIPPED_MODELS`) with a ``card.json``:
+that folder is the name's default training seed (its card and ``run.json`` say which). Further
+training seeds of the same algorithm and hyperparameters ship as ``baselines/models/<name>/seeds/seed-<k>/``
+(the same files, each with its own card); :func:`shipped_seeds` lists them all, and the registry has
+one entry ``<name>@seed-<k>`` per seed (the default one included) beside ``<name>``, so results can
+be aggregated over the seeds (:mod:`baselines.harness.aggregate`).
 
 A run's final ``model.zip`` is loaded only once the run committed it: with a ``manifest.json`` that
 matches the files (:func:`baselines.agents.manifest.check_committed`); records of the first format,
@@ -76,7 +81,10 @@ SHIPPED_MODELS = {
         "PPO on the paper's fast-estimator estimates + camera (learned hybrid, SB3)",
     ),
 }
+#: Subfolder of a shipped model holding its further training seeds (``seed-<k>/``).
+SEEDS_DIR = "seeds"
 _CHECKPOINT = re.compile(r"rl_model_(\d+)_steps\.zip")
+_SEED_FOLDER = re.compile(r"seed-(\d+)")
 #: Loaded on purpose with fixed values: schedules are only needed to train further.
 _CUSTOM_OBJECTS = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
 
@@ -251,19 +259,53 @@ def _load_normalizer(path: Path):
     return normalizer
 
 
+def shipped_seeds(name: str, models_dir: str | Path = MODELS_DIR) -> dict[int, Path]:
+    """Training seed -> folder of every shipped seed of model ``name``, in seed order: the default
+    folder (its seed from its ``run.json``) and each ``seeds/seed-<k>/`` holding a ``model.zip``."""
+    folder = Path(models_dir) / name
+    seeds: dict[int, Path] = {}
+    if (folder / "model.zip").is_file():
+        try:
+            seeds[int(json.loads((folder / "run.json").read_text())["seed"])] = folder
+        except (OSError, ValueError, KeyError, TypeError):
+            pass  # a damaged default folder: loading it says what is wrong
+    if (folder / SEEDS_DIR).is_dir():
+        for sub in (folder / SEEDS_DIR).iterdir():
+            match = _SEED_FOLDER.fullmatch(sub.name)
+            if match and (sub / "model.zip").is_file():
+                seeds.setdefault(int(match.group(1)), sub)
+    return dict(sorted(seeds.items()))
+
+
+def shipped_folder(
+    name: str, training_seed: int | None = None, models_dir: str | Path = MODELS_DIR
+) -> Path:
+    """The folder of shipped model ``name``: its default one, or that of ``training_seed``."""
+    if name not in SHIPPED_MODELS:
+        raise UsageError(f"unknown shipped model '{name}' (known: {', '.join(SHIPPED_MODELS)})")
+    if training_seed is None:
+        return Path(models_dir) / name
+    seeds = shipped_seeds(name, models_dir)
+    if training_seed not in seeds:
+        known = ", ".join(str(k) for k in seeds) or "none"
+        raise FileError(
+            f"model '{name}' has no shipped training seed {training_seed} (shipped: {known})"
+        )
+    return seeds[training_seed]
+
+
 def load_shipped_agent(
     settings: AgentSettings | EnvConfig,
     seed: int = 0,
     name: str = "",
     models_dir: str | Path = MODELS_DIR,
     deterministic: bool = True,
+    training_seed: int | None = None,
 ):
-    """The shipped model ``name`` (:data:`SHIPPED_MODELS`) as an agent told ``settings`` (the
-    registry's factory of the learned entries; ``seed`` is unused: the agents act deterministically);
-    one-line error if absent."""
-    if name not in SHIPPED_MODELS:
-        raise UsageError(f"unknown shipped model '{name}' (known: {', '.join(SHIPPED_MODELS)})")
-    folder = Path(models_dir) / name
+    """The shipped model ``name`` (:data:`SHIPPED_MODELS`; of ``training_seed``, see
+    :func:`shipped_folder`) as an agent told ``settings`` (the registry's factory of the learned
+    entries; ``seed`` is unused: the agents act deterministically); one-line error if absent."""
+    folder = shipped_folder(name, training_seed, models_dir)
     if not (folder / "model.zip").is_file():
         algo, config_file, _ = SHIPPED_MODELS[name]
         raise FileError(
