@@ -128,3 +128,44 @@ def test_compare_aggregates_learned_agents_over_their_seeds(tmp_path, monkeypatc
     assert seeds_table(data) in table
     assert main([*args, "--per-seed", "--resume", "--out", str(out)]) == 0
     assert "| standard | ppo@seed-99 |" in (out / "table.md").read_text()
+
+
+def load_make_report():
+    import importlib.util
+
+    path = MODELS_DIR.parents[1] / "scripts" / "make_report.py"
+    spec = importlib.util.spec_from_file_location("make_report", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_learned_seeds_blocks_equal_the_generator_output():
+    """README and REPORT hold the block the report script makes of the committed aggregate (or
+    the line saying how to measure it)."""
+    report = load_make_report()
+    for path, base in (
+        (report.ROOT / "README.md", report.ROOT),
+        (report.ROOT / "docs" / "REPORT.md", report.ROOT / "docs"),
+    ):
+        block = report.learned_seeds_block(report.LEARNED_SEEDS_FIGURE.relative_to(base).as_posix())
+        text = path.read_text()
+        assert text.count(report.LEARNED_BEGIN) == 1
+        assert (
+            report.replace_between(text, block, report.LEARNED_BEGIN, report.LEARNED_END, path.name)
+            == text
+        )
+
+
+def test_the_learned_seeds_section_renders_the_aggregate():
+    report = load_make_report()
+    success = {"runs": 3, "iqm": 0.9, "iqm_ci": [0.8, 1.0], "mean": 0.85, "mean_ci": [0.7, 1.0]}
+    ret = {"runs": 3, "iqm": 10.0, "iqm_ci": [8.0, 12.0], "mean": 9.5, "mean_ci": [7.0, 12.0]}
+    beside = {"episodes": 100, "success": {"mean": 1.0, "mean_ci": [0.96, 1.0]},
+              "return": {"mean": 20.0, "mean_ci": [19.0, 21.0]}}  # fmt: skip
+    data = {"suites": {"standard": {"learned": {"ppo": {"agents": [], "success": success, "return": ret}},
+                                    "beside": {"reference": beside}}}}  # fmt: skip
+    block = report.learned_seeds_section(data, "figures/x.png")
+    assert "| standard | ppo | 3 training seeds | 0.90 [0.80, 1.00] | 0.85 [0.70, 1.00] |" in block
+    assert "| standard | reference | 1 (100 episodes) | - | 1.00 [0.96, 1.00] |" in block
+    assert block.startswith(report.LEARNED_BEGIN) and block.endswith(report.LEARNED_END)
