@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.agents.registry import AGENTS
 from baselines.commands.cli import main
 from baselines.errors import UsageError
 from vision_avoid_env.config import ConfigError, load_config, make_config
@@ -249,7 +250,11 @@ def test_compare_leaves_learned_agents_out_without_the_rl_extra(monkeypatch):
     with_rl = compare_cmd.default_agents()
     monkeypatch.setattr(compare_cmd, "rl_extra_installed", lambda: False)
     without = compare_cmd.default_agents()
-    assert set(with_rl) - set(without) == {"ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"}
+    learned = set(with_rl) - set(without)  # each shipped model by its training seeds
+    assert all("training_seed" in AGENTS[name].kwargs for name in learned)
+    assert {AGENTS[name].kwargs["name"] for name in learned} == {
+        "ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"
+    }  # fmt: skip
     assert "reference" in without and "ekf" in without
 
 

@@ -239,23 +239,31 @@ def test_default_policies_take_learned_agents_only_when_shipped():
     names = set(default_agents())
     assert {"naive", "random", "reference", "oracle", "ekf"} <= names
     learned = [name for name, entry in AGENTS.items() if entry.family == "learned"]
-    assert set(learned) == {"ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"}
-    for name in learned:
-        assert (name in names) == (MODELS_DIR / name / "model.zip").is_file(), name
+    assert {AGENTS[name].kwargs["name"] for name in learned} == {
+        "ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"
+    }  # fmt: skip
+    for name in learned:  # a learned model by its training seeds, each only when shipped
+        if "training_seed" in AGENTS[name].kwargs:
+            assert name in names, name
+        else:
+            assert name not in names
+            shipped = (MODELS_DIR / name / "model.zip").is_file()
+            assert shipped == any(n.startswith(f"{name}@seed-") for n in names), name
 
 
 def test_compare_says_which_agents_it_left_out_and_why(tmp_path, monkeypatch, capsys):
     from baselines.agents.learned import loading
     from baselines.commands import compare as compare_cmd
 
-    registered = {"naive": "n", "ppo": "p", "sac": "s", "td3": "t"}
+    default_seed = next(n for n in AGENTS if n.startswith("ppo@seed-"))
+    registered = {"naive": "n", "ppo": "p", default_seed: "p", "sac": "s", "td3": "t"}
     monkeypatch.setattr(compare_cmd, "available_agents", lambda: registered)
     models = tmp_path / "models"
     (models / "ppo").mkdir(parents=True)
     (models / "ppo" / "model.zip").write_bytes(b"")
     monkeypatch.setattr(loading, "MODELS_DIR", models)
     assert compare_cmd.left_out_agents() == {f"no model shipped in {models}": ["sac", "td3"]}
-    assert compare_cmd.default_agents() == ["naive", "ppo"]
+    assert compare_cmd.default_agents() == ["naive", default_seed]
 
     monkeypatch.setattr(compare_cmd, "rl_extra_installed", lambda: False)
     assert compare_cmd.default_agents() == ["naive"]
@@ -265,7 +273,7 @@ def test_compare_says_which_agents_it_left_out_and_why(tmp_path, monkeypatch, ca
     assert rc == 0
     err = capsys.readouterr().err.splitlines()
     assert err[0] == (
-        "compare: left out ppo, sac, td3: the rl extra is not installed "
+        f"compare: left out ppo, {default_seed}, sac, td3: the rl extra is not installed "
         "(pip install 'vision-avoid-env[rl]')"
     )
     assert (tmp_path / "out" / "runs" / "paper" / "naive" / "summary.json").is_file()

@@ -102,7 +102,7 @@ def test_compare_aggregates_learned_agents_over_their_seeds(tmp_path, monkeypatc
     monkeypatch.setattr(  # the cache's fingerprint reads the stand-in's model files: ppo's
         loading,
         "shipped_folder",
-        lambda n, k=None, d=MODELS_DIR: real_folder(n, None if k == 99 else k, d),
+        lambda n, k=None, d=None: real_folder(n, None if k == 99 else k, d),
     )
     monkeypatch.setitem(
         AGENTS,

@@ -69,7 +69,7 @@ def run_state(settings: TrainSettings, folder: Path) -> str:
     if not record:
         return "new"
     raw = read_hyperparams(settings.config_path, settings.env_id)
-    check_same_run(record, settings, raw, action=f"the sweep must repeat '{folder}':")
+    check_same_run(record, settings, raw, f"'{folder}' holds another run: the sweep must repeat")
     if (folder / MANIFEST).is_file():
         check_committed(folder)
         return "finished"

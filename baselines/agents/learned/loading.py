@@ -259,10 +259,11 @@ def _load_normalizer(path: Path):
     return normalizer
 
 
-def shipped_seeds(name: str, models_dir: str | Path = MODELS_DIR) -> dict[int, Path]:
-    """Training seed -> folder of every shipped seed of model ``name``, in seed order: the default
-    folder (its seed from its ``run.json``) and each ``seeds/seed-<k>/`` holding a ``model.zip``."""
-    folder = Path(models_dir) / name
+def shipped_seeds(name: str, models_dir: str | Path | None = None) -> dict[int, Path]:
+    """Training seed -> folder of every shipped seed of model ``name`` (in ``models_dir``, default
+    :data:`MODELS_DIR`), in seed order: the default folder (its seed from its ``run.json``) and each
+    ``seeds/seed-<k>/`` holding a ``model.zip``."""
+    folder = Path(MODELS_DIR if models_dir is None else models_dir) / name
     seeds: dict[int, Path] = {}
     if (folder / "model.zip").is_file():
         try:
@@ -278,13 +279,14 @@ def shipped_seeds(name: str, models_dir: str | Path = MODELS_DIR) -> dict[int, P
 
 
 def shipped_folder(
-    name: str, training_seed: int | None = None, models_dir: str | Path = MODELS_DIR
+    name: str, training_seed: int | None = None, models_dir: str | Path | None = None
 ) -> Path:
-    """The folder of shipped model ``name``: its default one, or that of ``training_seed``."""
+    """The folder of shipped model ``name`` (in ``models_dir``, default :data:`MODELS_DIR`): its
+    default one, or that of ``training_seed``."""
     if name not in SHIPPED_MODELS:
         raise UsageError(f"unknown shipped model '{name}' (known: {', '.join(SHIPPED_MODELS)})")
     if training_seed is None:
-        return Path(models_dir) / name
+        return Path(MODELS_DIR if models_dir is None else models_dir) / name
     seeds = shipped_seeds(name, models_dir)
     if training_seed not in seeds:
         known = ", ".join(str(k) for k in seeds) or "none"
@@ -298,7 +300,7 @@ def load_shipped_agent(
     settings: AgentSettings | EnvConfig,
     seed: int = 0,
     name: str = "",
-    models_dir: str | Path = MODELS_DIR,
+    models_dir: str | Path | None = None,
     deterministic: bool = True,
     training_seed: int | None = None,
 ):
