@@ -44,9 +44,29 @@ needs_ray_here = pytest.mark.skipif(
 )
 
 
+#: Inside the namespace, after the command: end every process of this network namespace (the Ray
+#: cluster the test started) but this one and the shell running it. Unlike ``ray stop``, which ends
+#: the Ray processes of the whole machine, it touches no process another test or user started.
+STOP_NAMESPACE = """
+import os, signal
+mine = os.readlink("/proc/self/ns/net")
+for pid in filter(str.isdigit, os.listdir("/proc")):
+    if int(pid) in (os.getpid(), os.getppid()):
+        continue
+    try:
+        if os.readlink(f"/proc/{pid}/ns/net") == mine:
+            os.kill(int(pid), signal.SIGKILL)
+    except OSError:
+        pass
+"""
+
+
 def in_loopback_namespace(script: str, tmp_path: Path, timeout: int) -> str:
-    """Run the shell ``script`` in a new network namespace with loopback up; return its output."""
+    """Run the shell ``script`` in a new network namespace with loopback up, then end what it left
+    running there (:data:`STOP_NAMESPACE`); return its output."""
     pytest.importorskip("ray")
+    (tmp_path / "stop_namespace.py").write_text(STOP_NAMESPACE)
+    script = f"{script}\nstatus=$?\n{PYTHON} stop_namespace.py\nexit $status"
     # A cluster only this test reaches (loopback of its own namespace): no token needed.
     env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
     env["RAY_AUTH_MODE"] = "disabled"
@@ -78,12 +98,12 @@ def evaluate_here(out: Path, agent: str, episodes: int) -> list[dict]:
 
 
 def ray_cluster(command: str) -> str:
-    """``command`` between ``ray start --head`` (two CPUs, port :data:`PORT`) and ``ray stop``."""
+    """``command`` after ``ray start --head`` (two CPUs, port :data:`PORT`); the cluster ends with
+    the namespace (:func:`in_loopback_namespace`)."""
     ray = f"{Path(PYTHON).parent}/ray"
     return (
         f"{ray} start --head --port={PORT} --num-cpus=2 --include-dashboard=false "
-        "--disable-usage-stats >/dev/null\n"
-        f"{command}\nstatus=$?\n{ray} stop --force >/dev/null\nexit $status"
+        f"--disable-usage-stats >/dev/null && {{\n{command}\n}}"
     )
 
 
@@ -170,7 +190,7 @@ def test_a_ray_worker_killed_mid_evaluation_changes_nothing(tmp_path):
         ray_cluster(
             f"{CLI} evaluate --agent reference --suite standard --episodes 12 --backend ray "
             f"--address 127.0.0.1:{PORT} --out ray & run=$!\n"
-            f"{PYTHON} kill.py || exit 1\nwait $run"
+            f"{PYTHON} kill.py; killed=$?\nwait $run && [ $killed = 0 ]"
         ),
         tmp_path,
         timeout=600,

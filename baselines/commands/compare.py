@@ -14,8 +14,14 @@ and the top level commit as a whole (``manifest.json`` written last, see
 :mod:`baselines.harness.io`); one run at a time writes into ``--out``, and its episode cache
 ``.episodes/`` is removed once everything is committed. It prints the Markdown table. Defaults:
 every registered agent (those of family ``learned`` where their model is shipped and the ``rl``
-extra is installed), suites ``standard`` and ``paper``, each suite's own episode count.
-``--policies`` is an alias of ``--agents``.
+extra is installed, each by its training seeds ``<name>@seed-<k>``), suites ``standard`` and
+``paper``, each suite's own episode count. ``--policies`` is an alias of ``--agents``.
+
+Learned agents are shown over their training seeds (:func:`write_comparison`): ``table.md`` adds a
+table of their IQM and mean with stratified bootstrap intervals beside the reference agent, and
+the grid adds ``aggregate.json`` and ``performance_profile.png``; ``--per-seed`` also lists each
+seed in the first table. ``--backend ray --address ...`` runs the episodes on a Ray cluster
+(:mod:`baselines.harness.backends`).
 """
 
 from __future__ import annotations

@@ -16,7 +16,9 @@ runs are aggregated over the seeds (:mod:`baselines.harness.aggregate`: IQM and 
 rate and return with 95% stratified bootstrap intervals): ``OUT/table.md`` (one row per seed, then
 the aggregate), ``OUT/aggregate.json`` and ``OUT/performance_profile.png``, committed with
 ``OUT/manifest.json`` written last. ``--backend ray`` trains and evaluates on a Ray cluster
-(:mod:`baselines.harness.backends`).
+(:mod:`baselines.harness.backends`), one task per run: the runs write into ``OUT`` from the
+cluster's workers and the evaluation loads them there, so on more than one machine ``OUT`` must be
+on a file system every node shares.
 """
 
 from __future__ import annotations
@@ -68,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
     from ..training.sweep import parse_seeds, sweep
 
     seeds = parse_seeds(args.seeds)
+    if args.config is not None:  # the runs may train in other processes' folders (Ray workers)
+        args.config = str(Path(args.config).resolve())
     settings = settings_from_args(args, seed=seeds[0])
     check_counts(args.episodes, args.workers, 0)
     all_suites = load_suites()
@@ -75,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     for suite in suites:
         check_seed_range(suite.episodes if args.episodes is None else args.episodes, 0)
     backend = backend_from_args(args)
-    out = prepare_out_dir(args.out)
+    out = prepare_out_dir(args.out).resolve()
     with RunLock(out):
         folders = sweep(settings, seeds, out, backend)
         models = {seed: str(run_model(folder)) for seed, folder in folders.items()}
