@@ -336,12 +336,12 @@ def test_stdout_to_a_full_device_is_one_line():
 
 
 def test_workers_that_cannot_start_are_one_line(monkeypatch, tmp_path, capsys):
-    import baselines.harness.evaluation as evaluation
+    import baselines.harness.backends as backends
 
     def read_only_shm(*args, **kwargs):  # what a read-only /dev/shm gives the pool
         raise OSError(30, "Read-only file system")
 
-    monkeypatch.setattr(evaluation, "ProcessPoolExecutor", read_only_shm)
+    monkeypatch.setattr(backends, "ProcessPoolExecutor", read_only_shm)
     args = ["evaluate", "--agent", "naive", "--suite", "standard", "--episodes", "2"]
     assert main([*args, "--workers", "2", "--out", str(tmp_path / "o")]) == 2
     assert "cannot start worker processes (Read-only file system)" in _cli_error(capsys)
