@@ -19,7 +19,8 @@ their 95% intervals.
 seed goes to ``baselines/models/<name>/seeds/seed-<k>/``
 (:data:`~baselines.agents.learned.loading.SEEDS_DIR`), each evaluated by its path and given its
 card; the registry then lists it as ``<name>@seed-<k>``. The runs must have the default folder's
-algorithm, env and hyperparameters (else a one-line error).
+algorithm, env, timesteps, run settings and hyperparameters (all but the seed, the config's path and
+the file's ``n_timesteps``, which the run's timesteps override; else a one-line error).
 """
 
 from __future__ import annotations
@@ -215,8 +216,7 @@ def ship_sweep(
         record = _read_record(run / "run.json")
         if record["seed"] == default["seed"]:
             continue  # the default folder's own seed
-        same = ("algo", "env_id", "hyperparams")
-        differ = [k for k in same if record.get(k) != default.get(k)]
+        differ = [k for k, v in _run_identity(record).items() if _run_identity(default)[k] != v]
         if differ:
             raise UsageError(
                 f"'{run}' is not a further seed of '{name}': its {', '.join(differ)} differ"
@@ -231,6 +231,21 @@ def ship_sweep(
         _write_card(target, card)
         cards[record["seed"]] = card
     return cards
+
+
+def _run_identity(record: dict) -> dict:
+    """What seeds of one model share: algorithm, env, total timesteps, the run settings but the
+    seed (and the config's path), the hyperparameters but the file's ``n_timesteps`` (which the
+    run's ``timesteps`` overrides)."""
+    settings = {k: v for k, v in record.get("settings", {}).items() if k not in ("seed", "config")}
+    hp = {k: v for k, v in record.get("hyperparams", {}).items() if k != "n_timesteps"}
+    return {
+        "algo": record.get("algo"),
+        "env_id": record.get("env_id"),
+        "timesteps": record.get("timesteps"),
+        "settings": settings,
+        "hyperparams": hp,
+    }
 
 
 def _read_record(path: Path) -> dict:
