@@ -170,7 +170,8 @@ def _run_on_ray(fn, items, finish, address: str | None, cpus_per_job: float) -> 
     connected_here = not ray.is_initialized()
     if connected_here:
         try:
-            ray.init(address=address, log_to_driver=False, configure_logging=False)
+            # "local": a new instance even where a `ray start` of this machine left its address.
+            ray.init(address=address or "local", log_to_driver=False, configure_logging=False)
         except (ConnectionError, RuntimeError, ValueError) as exc:
             where = f"at '{address}'" if address else "(a local instance)"
             message = " ".join(str(exc).split())[:200]
