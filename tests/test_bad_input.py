@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.agents.registry import AGENTS
 from baselines.commands.cli import main
 from baselines.errors import UsageError
 from vision_avoid_env.config import ConfigError, load_config, make_config
@@ -250,7 +251,11 @@ def test_compare_leaves_learned_agents_out_without_the_rl_extra(monkeypatch):
     with_rl = compare_cmd.default_agents()
     monkeypatch.setattr(compare_cmd, "rl_extra_installed", lambda: False)
     without = compare_cmd.default_agents()
-    assert set(with_rl) - set(without) == {"ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"}
+    learned = set(with_rl) - set(without)  # each shipped model by its training seeds
+    assert all("training_seed" in AGENTS[name].kwargs for name in learned)
+    assert {AGENTS[name].kwargs["name"] for name in learned} == {
+        "ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"
+    }  # fmt: skip
     assert "reference" in without and "ekf" in without
 
 
@@ -332,12 +337,12 @@ def test_stdout_to_a_full_device_is_one_line():
 
 
 def test_workers_that_cannot_start_are_one_line(monkeypatch, tmp_path, capsys):
-    import baselines.harness.evaluation as evaluation
+    import baselines.harness.backends as backends
 
     def read_only_shm(*args, **kwargs):  # what a read-only /dev/shm gives the pool
         raise OSError(30, "Read-only file system")
 
-    monkeypatch.setattr(evaluation, "ProcessPoolExecutor", read_only_shm)
+    monkeypatch.setattr(backends, "ProcessPoolExecutor", read_only_shm)
     args = ["evaluate", "--agent", "naive", "--suite", "standard", "--episodes", "2"]
     assert main([*args, "--workers", "2", "--out", str(tmp_path / "o")]) == 2
     assert "cannot start worker processes (Read-only file system)" in _cli_error(capsys)

@@ -103,7 +103,7 @@ def test_headline_blocks_equal_the_generator_output():
     assert table["policies"] == list(report.LEVELS_TABLE_AGENTS)
     assert table["seed"] == report.LEVELS_TABLE_SEED
     block = report.headline_table(table)
-    for path in report.HEADLINE_FILES:
+    for path in (report.README, report.REPORT):
         text = path.read_text()
         assert text.count(report.HEADLINE_BEGIN) == 1, path.name
         assert (
