@@ -141,6 +141,6 @@ suites:
         oversize_probability: 0.3
         oversize_factor: 1.5
       camera:
-        fov_deg: 98.0
+        fov_deg: 110.0
         noise: {model: uniform, level: 0.04}
         dropout: {kind: markov, loss_fraction: 0.3, mean_burst: 1.0}

@@ -37,7 +37,7 @@ def test_the_docs_build_without_warnings_and_document_every_module(tmp_path):
     assert done.returncode == 0, done.stderr[-5000:]
     for page in ("index", "env", "configuration", "agents", "benchmark", "report", "training"):
         assert (out / f"{page}.html").is_file(), page
-    for page in ("reproducing", "findings", "api", "contributing", "changelog"):
+    for page in ("reproducing", "speed", "reliability", "api", "contributing", "changelog"):
         assert (out / f"{page}.html").is_file(), page
     for name in modules("vision_avoid_env") + modules("baselines"):
         assert (out / "api" / f"{name}.html").is_file(), name

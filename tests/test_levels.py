@@ -140,15 +140,3 @@ def test_headline_table_cells_and_checks():
         report.replace_between(
             "no markers", block, report.HEADLINE_BEGIN, report.HEADLINE_END, "X.md"
         )
-
-
-def test_speed_block_equals_the_generator_output():
-    """The README's speed table is what the report script makes of the committed bench result."""
-    report = load_make_report()
-    block = report.speed_table(json.loads(report.BENCH_RESULT.read_text()))
-    assert block.startswith(report.SPEED_BEGIN) and block.endswith(report.SPEED_END)
-    text = (report.ROOT / "README.md").read_text()
-    assert text.count(report.SPEED_BEGIN) == 1
-    assert (
-        report.replace_between(text, block, report.SPEED_BEGIN, report.SPEED_END, "README") == text
-    )

@@ -1,5 +1,6 @@
-"""The generated blocks of README.md and docs/REPORT.md equal what scripts/make_report.py renders from
-the results committed under docs/results/ (no hand-pasted numbers in them)."""
+"""The generated blocks of README.md, docs/REPORT.md and the docs pages equal what
+scripts/make_report.py renders from the results committed under docs/results/ (no hand-pasted
+numbers in them)."""
 
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ def report():
 
 
 def test_every_generated_block_equals_the_generator_output(report):
-    for path in (report.README, report.REPORT):
+    assert {report.README, report.REPORT} <= set(report.GENERATED_FILES)
+    for path in report.GENERATED_FILES:
         text = path.read_text()
         for files, begin, end, _ in report.BLOCKS:
             assert text.count(begin) == (1 if path in files else 0), (path.name, begin)

@@ -8,8 +8,9 @@ Usage::
 copies the run's best validation model (``best/``; ``--source final`` takes ``model.zip``; saved
 without optimiser state, see :func:`inference_copy`) with its ``VecNormalize`` statistics and
 ``run.json`` into ``baselines/models/<name>/``, evaluates it by its
-registry name on the ``standard`` suite with the evaluation harness (the numbers of
-``vision-avoid evaluate --agent <name> --suite standard``; results also in ``<run>/eval-standard/``)
+registry name on its card's suite with the evaluation harness (``standard``, or the level a model was
+trained on: the numbers of ``vision-avoid evaluate --agent <name> --suite <suite>``; results also in
+``<run>/eval-<suite>/``)
 and writes ``card.json``: algorithm, env id and config, hyperparameters, timesteps, seed, wall time,
 library versions, the commands that reproduce it and the measured success and collision rates with
 their 95% intervals.
@@ -29,6 +30,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -91,7 +93,7 @@ def model_card(
     name: str, run: Path, source: str, summary: dict, training_seed: int | None = None
 ) -> dict:
     """The card of shipped model ``name`` (of ``training_seed``: one of its further seeds) trained
-    in ``run``, with its ``standard`` suite summary."""
+    in ``run``, with the summary of its card's suite (:attr:`ShippedModel.suite`)."""
     import vision_avoid_env
     from vision_avoid_env.config import make_config
 
@@ -111,7 +113,7 @@ def model_card(
     )
     return {
         "name": agent,
-        "description": SHIPPED_MODELS[name][2],
+        "description": SHIPPED_MODELS[name].description,
         "algorithm": record["sb3_class"],
         "policy": hp["policy"],
         "env_id": record["env_id"],
@@ -139,7 +141,8 @@ def model_card(
         "reproduce": {
             "train": record["command"],
             "ship": ship,
-            "evaluate": f"vision-avoid evaluate --agent {agent} --suite standard --out results/{agent}",
+            "evaluate": f"vision-avoid evaluate --agent {agent} --suite {summary['suite']} "
+            f"--out results/{agent}",
         },
         "evaluation": {
             "suite": summary["suite"],
@@ -165,7 +168,8 @@ def model_card(
 
 
 def ship(run: Path, name: str, source: str = "best", workers: int = 1, episodes=None) -> dict:
-    """Copy, evaluate on ``standard`` by registry name, write ``card.json``; return the card."""
+    """Copy, evaluate on the model's card suite (``standard`` unless :data:`SHIPPED_MODELS` says
+    otherwise) by registry name, write ``card.json``; return the card."""
     from ..harness.evaluation import evaluate, write_evaluation
     from ..harness.io import prepare_out_dir
     from ..harness.suites import get_suite
@@ -173,10 +177,9 @@ def ship(run: Path, name: str, source: str = "best", workers: int = 1, episodes=
     if name not in SHIPPED_MODELS:
         raise UsageError(f"unknown shipped model '{name}' (known: {', '.join(SHIPPED_MODELS)})")
     target = copy_model(run, name, source)
-    evaluation = evaluate(
-        name, get_suite("standard"), episodes=episodes, workers=workers, progress=True
-    )
-    summary = write_evaluation(prepare_out_dir(run / "eval-standard"), evaluation)
+    suite = SHIPPED_MODELS[name].suite
+    evaluation = evaluate(name, get_suite(suite), episodes=episodes, workers=workers, progress=True)
+    summary = write_evaluation(prepare_out_dir(run / f"eval-{suite}"), evaluation)
     card = model_card(name, run, source, summary)
     _write_card(target, card)
     return card
@@ -208,7 +211,8 @@ def ship_sweep(
         raise UsageError(f"unknown shipped model '{name}' (known: {', '.join(SHIPPED_MODELS)})")
     default = _read_record(models_dir / name / "run.json")
     cards = {}
-    for run in sorted(Path(sweep).glob("seed-*")):
+    runs = [run for run in Path(sweep).glob("seed-*") if re.fullmatch(r"seed-\d+", run.name)]
+    for run in sorted(runs):  # (seed-<k> folders only: not a log file beside them)
         if not (run / MANIFEST).is_file():
             print(f"shipping: {run} has not finished: left out", file=sys.stderr)
             continue
@@ -222,10 +226,11 @@ def ship_sweep(
                 f"'{run}' is not a further seed of '{name}': its {', '.join(differ)} differ"
             )
         target = copy_model(run, name, source, models_dir, training_seed=record["seed"])
+        suite = SHIPPED_MODELS[name].suite
         evaluation = evaluate(
-            str(target), get_suite("standard"), episodes=episodes, workers=workers, progress=True
+            str(target), get_suite(suite), episodes=episodes, workers=workers, progress=True
         )
-        summary = write_evaluation(prepare_out_dir(run / "eval-standard"), evaluation)
+        summary = write_evaluation(prepare_out_dir(run / f"eval-{suite}"), evaluation)
         summary["policy"] = f"{name}@seed-{record['seed']}"
         card = model_card(name, run, source, summary, training_seed=record["seed"])
         _write_card(target, card)
@@ -290,7 +295,7 @@ def main(argv=None) -> int:
         print(
             f"{card['name']}: success {ev['success_rate']:.3f} {ev['success_ci95']}, "
             f"collision {ev['collision_rate']:.3f} {ev['collision_ci95']} on {ev['episodes']} "
-            f"standard episodes"
+            f"{ev['suite']} episodes"
         )
     return 0
 

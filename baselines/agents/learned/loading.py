@@ -54,11 +54,13 @@ ALGOS = {
 
 
 class ShippedModel(NamedTuple):
-    """A model shipped with the package: its algorithm, hyperparameter file and description."""
+    """A model shipped with the package: its algorithm, hyperparameter file, description and the
+    suite its card is measured on (the suite of the env it was trained on)."""
 
     algo: str
     config_file: str
     description: str
+    suite: str = "standard"
 
 
 #: Folder of the shipped models (``<name>/model.zip``, ``vecnormalize.pkl``, ``run.json``, ``card.json``).
@@ -79,6 +81,12 @@ SHIPPED_MODELS = {
         "ppo",
         "configs/train/ppo-hybrid.yaml",
         "PPO on the paper's fast-estimator estimates + camera (learned hybrid, SB3)",
+    ),
+    "ppo-hybrid-level2": ShippedModel(
+        "ppo",
+        "configs/train/ppo-hybrid.yaml",
+        "ppo-hybrid trained on difficulty level 2 (VisionAvoid-Level2-v0; learned hybrid, SB3)",
+        suite="level-2",
     ),
 }
 #: Subfolder of a shipped model holding its further training seeds (``seed-<k>/``).
@@ -309,7 +317,7 @@ def load_shipped_agent(
     entries; ``seed`` is unused: the agents act deterministically); one-line error if absent."""
     folder = shipped_folder(name, training_seed, models_dir)
     if not (folder / "model.zip").is_file():
-        algo, config_file, _ = SHIPPED_MODELS[name]
+        algo, config_file = SHIPPED_MODELS[name].algo, SHIPPED_MODELS[name].config_file
         raise FileError(
             f"model '{name}' is not shipped yet ({folder / 'model.zip'} is missing); train it with "
             f"`vision-avoid train --algo {algo} --config {config_file} --out runs/{name}` and use "
