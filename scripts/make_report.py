@@ -52,6 +52,8 @@ LEVELS_TABLE_AGENTS = (
     "oracle",
     "ekf",
     "ppo",
+    "ppo@seed-0",
+    "ppo@seed-2",
     "sac",
     "td3",
     "recurrent-ppo",
@@ -103,48 +105,80 @@ def cells(summary: dict) -> dict:
     }
 
 
-def rate(c: dict, key: str) -> str:
-    low, high = c["ci"][key]
-    return f"{c[key]:.2f} [{low:.2f}, {high:.2f}]"
+def headline_rows(summary: dict) -> dict[str, dict[str, dict[str, tuple[float, list[float]]]]]:
+    """Row name -> level -> score key -> ``(value, 95% interval)`` of the headline table. An agent
+    with one run (every non-learned agent, a learned model with one training seed) gives its row
+    with per-episode intervals; the training seeds of one learned model (``<name>`` and
+    ``<name>@seed-<k>``) give one row, the interquartile mean over the seeds with stratified
+    bootstrap intervals (:func:`baselines.harness.aggregate.aggregate_runs`, rliable)."""
+    from baselines.harness.aggregate import aggregate_runs
+
+    levels, results = summary["suites"], summary["results"]
+    groups: dict[str, list[str]] = {}
+    for agent in summary["policies"]:
+        groups.setdefault(agent.split("@seed-")[0], []).append(agent)
+    rows = {}
+    for base, members in groups.items():
+        if len(members) == 1:
+            name = f"{base} (privileged)" if is_privileged(base) else base
+            cell = {lv: results[lv][base] for lv in levels}
+            rows[name] = {
+                lv: {key: (cell[lv][key], cell[lv]["ci"][key]) for key in HEADLINE_SCORES}
+                for lv in levels
+            }
+            continue
+        name = f"{base} (IQM of {len(members)} training seeds)"
+        rows[name] = {lv: {} for lv in levels}
+        for lv in levels:
+            for key in HEADLINE_SCORES:
+                entry = aggregate_runs({base: [results[lv][a][key] for a in members]})[base]
+                rows[name][lv][key] = (entry["iqm"], entry["iqm_ci"])
+    return rows
+
+
+#: The scores of the headline table, in its column order.
+HEADLINE_SCORES = ("mean_safe_spl", "success_rate")
 
 
 def headline_table(summary: dict) -> str:
     """The headline table: agents x levels, safe SPL and success with 95% intervals, from
-    ``compare``'s ``summary.json`` of the levels; then, per level, whether the best learned agent and
-    the reference differ in safe SPL by more than their intervals (the intervals are disjoint)."""
+    ``compare``'s ``summary.json`` of the levels (:func:`headline_rows`: learned models over their
+    training seeds); then, per level, whether the best learned agent and the reference differ in
+    safe SPL by more than their intervals (the intervals are disjoint)."""
     levels, agents, results = summary["suites"], summary["policies"], summary["results"]
     episodes = {results[lv][a]["episodes"] for lv in levels for a in agents}
+    rows = headline_rows(summary)
+
+    def show(value: float, ci: list[float]) -> str:
+        return f"{value:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]"
+
     header = ["agent"] + [f"{lv} {what}" for lv in levels for what in ("safe SPL", "success")]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for agent in agents:
-        name = f"{agent} (privileged)" if is_privileged(agent) else agent
-        cells = [
-            rate(results[lv][agent], key)
-            for lv in levels
-            for key in ("mean_safe_spl", "success_rate")
-        ]
+    for name, row in rows.items():
+        cells = [show(*row[lv][key]) for lv in levels for key in HEADLINE_SCORES]
         lines.append("| " + " | ".join([name, *cells]) + " |")
+    learned = [name for name in rows if AGENTS[name.split(" ")[0]].family == "learned"]
     checks = []
     for lv in levels:
-        ref = results[lv].get("reference")
-        learned = [a for a in agents if AGENTS[a].family == "learned"]
-        if ref is None or not learned:
+        if "reference" not in rows or not learned:
             continue
-        best = max(learned, key=lambda a: results[lv][a]["mean_safe_spl"])
-        b = results[lv][best]
-        (b_low, b_high), (r_low, r_high) = b["ci"]["mean_safe_spl"], ref["ci"]["mean_safe_spl"]
+        best = max(learned, key=lambda name: rows[name][lv]["mean_safe_spl"][0])
+        (b, (b_low, b_high)), (r, (r_low, r_high)) = (
+            rows[best][lv]["mean_safe_spl"],
+            rows["reference"][lv]["mean_safe_spl"],
+        )
         apart = b_low > r_high or r_low > b_high
         checks.append(
-            f"- `{lv}`: best learned `{best}` safe SPL {b['mean_safe_spl']:.2f} "
-            f"[{b_low:.2f}, {b_high:.2f}], reference {ref['mean_safe_spl']:.2f} "
-            f"[{r_low:.2f}, {r_high:.2f}]: {'apart' if apart else 'NOT apart'}."
+            f"- `{lv}`: best learned `{best}` safe SPL {b:.2f} [{b_low:.2f}, {b_high:.2f}], "
+            f"reference {r:.2f} [{r_low:.2f}, {r_high:.2f}]: {'apart' if apart else 'NOT apart'}."
         )
     n = ", ".join(str(e) for e in sorted(episodes))
     return (
         f"{HEADLINE_BEGIN}\n"
         f"{n} episodes per cell (seed shift {summary['seed']}: seeds never used in calibration); "
-        "95% intervals, bootstrap for safe SPL, Wilson for success. From "
-        "`docs/results/levels_table.json`.\n\n" + "\n".join(lines) + "\n\n"
+        "95% intervals, bootstrap for safe SPL, Wilson for success; a learned model with several "
+        "training seeds is the interquartile mean over them with stratified bootstrap intervals "
+        "(rliable). From `docs/results/levels_table.json`.\n\n" + "\n".join(lines) + "\n\n"
         "Best learned agent against the reference in safe SPL (intervals disjoint or not):\n\n"
         + "\n".join(checks)
         + f"\n{HEADLINE_END}"

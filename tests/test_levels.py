@@ -136,6 +136,25 @@ def test_headline_table_cells_and_checks():
     assert (
         "best learned `ppo` safe SPL 0.80 [0.70, 0.90], reference 0.50 [0.40, 0.60]: apart" in block
     )
+    seeds = {
+        "policies": ["reference", "ppo", "ppo@seed-0", "ppo@seed-2"],
+        "suites": ["level-0"],
+        "seed": 7,
+        "results": {
+            "level-0": {
+                "reference": cell,
+                "ppo": better,
+                "ppo@seed-0": {**better, "mean_safe_spl": 0.6, "success_rate": 0.5},
+                "ppo@seed-2": {**better, "mean_safe_spl": 0.1, "success_rate": 0.0},
+            }
+        },
+    }
+    rows = report.headline_rows(seeds)
+    assert list(rows) == ["reference", "ppo (IQM of 3 training seeds)"]
+    value, (low, high) = rows["ppo (IQM of 3 training seeds)"]["level-0"]["mean_safe_spl"]
+    assert value == pytest.approx(0.5)  # rliable's IQM of 3 runs trims none: their mean
+    assert low < value < high and low >= 0.1 - 1e-9 and high <= 0.8 + 1e-9  # the seeds' spread
+    assert "ppo (IQM of 3 training seeds)" in report.headline_table(seeds)
     with pytest.raises(ValueError, match="X.md has no markers"):
         report.replace_between(
             "no markers", block, report.HEADLINE_BEGIN, report.HEADLINE_END, "X.md"

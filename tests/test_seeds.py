@@ -68,8 +68,10 @@ def test_a_sweeps_seeds_ship_under_seeds_load_and_group(tmp_path, capsys):
     fake_run(sweep / "seed-7", 7)
     fake_run(sweep / f"seed-{default_seed}", default_seed)  # the default folder's own: skipped
     (sweep / "seed-8").mkdir()  # not finished: left out
+    (sweep / "seed-7.log").write_text("a training log beside the runs: not a run\n")
     cards = ship_sweep(sweep, "ppo", source="final", episodes=2, models_dir=models)
-    assert list(cards) == [7] and "seed-8 has not finished" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert list(cards) == [7] and "seed-8 has not finished" in err and "seed-7.log" not in err
     card = json.loads((models / "ppo" / "seeds" / "seed-7" / "card.json").read_text())
     assert card["name"] == "ppo@seed-7" and card["seed"] == 7
     assert card["evaluation"]["episodes"] == 2
