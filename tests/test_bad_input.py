@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.agents.learned.loading import SHIPPED_MODELS
 from baselines.agents.registry import AGENTS
 from baselines.commands.cli import main
 from baselines.errors import UsageError
@@ -253,9 +254,7 @@ def test_compare_leaves_learned_agents_out_without_the_rl_extra(monkeypatch):
     without = compare_cmd.default_agents()
     learned = set(with_rl) - set(without)  # each shipped model by its training seeds
     assert all("training_seed" in AGENTS[name].kwargs for name in learned)
-    assert {AGENTS[name].kwargs["name"] for name in learned} == {
-        "ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"
-    }  # fmt: skip
+    assert {AGENTS[name].kwargs["name"] for name in learned} == set(SHIPPED_MODELS)
     assert "reference" in without and "ekf" in without
 
 

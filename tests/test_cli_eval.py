@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from baselines.agents.learned.loading import SHIPPED_MODELS
 from baselines.agents.registry import AGENTS
 from baselines.commands import cli
 from baselines.commands.compare import default_agents
@@ -239,9 +240,7 @@ def test_default_policies_take_learned_agents_only_when_shipped():
     names = set(default_agents())
     assert {"naive", "random", "reference", "oracle", "ekf"} <= names
     learned = [name for name, entry in AGENTS.items() if entry.family == "learned"]
-    assert {AGENTS[name].kwargs["name"] for name in learned} == {
-        "ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"
-    }  # fmt: skip
+    assert {AGENTS[name].kwargs["name"] for name in learned} == set(SHIPPED_MODELS)
     for name in learned:  # a learned model by its training seeds, each only when shipped
         if "training_seed" in AGENTS[name].kwargs:
             assert name in names, name

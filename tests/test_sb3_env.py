@@ -113,7 +113,7 @@ def plain_sb3_successes(name: str, seeds) -> list[bool]:
     return successes
 
 
-@pytest.mark.parametrize("name", ["sac", "td3", "recurrent-ppo", "ppo-hybrid"])
+@pytest.mark.parametrize("name", ["sac", "td3", "recurrent-ppo", "ppo-hybrid", "ppo-hybrid-level2"])
 def test_every_shipped_model_reaches_its_card_with_plain_sb3(name):
     card = json.loads((MODELS_DIR / name / "card.json").read_text())["evaluation"]
     suite = get_suite(card["suite"])

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
+from baselines.agents.learned.loading import SHIPPED_MODELS
 from baselines.harness.suites import (
     DEFAULT_SUITES_FILE,
     SEED_BLOCK,
@@ -190,7 +191,7 @@ def test_the_wheel_carries_the_configs_and_models(tmp_path):
     names = set(zipfile.ZipFile(wheel).namelist())
     for path in sorted(root.glob("configs/**/*.yaml")):
         assert f"baselines/{path.relative_to(root).as_posix()}" in names
-    for model in ("ppo", "sac", "td3", "recurrent-ppo", "ppo-hybrid"):
+    for model in SHIPPED_MODELS:
         assert f"baselines/models/{model}/model.zip" in names
     # pyproject lists the packages by hand (for the configs mapping): a new one must be added there.
     for init in sorted(root.glob("*/**/__init__.py")):
