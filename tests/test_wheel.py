@@ -33,7 +33,7 @@ NOT_FROM_A_WHEEL = {
 }
 #: Commands (by how they start) the README documents as long, and where.
 LONG = {
-    "vision-avoid compare --suites standard,paper --episodes 30": "the demo grid ('= make demo')",
+    "vision-avoid compare --suites standard,paper --episodes 30": "the demo grid (as make demo)",
     "vision-avoid train --algo ppo --out runs/ppo": "a full run of configs/train/ppo.yaml "
     "(800k timesteps; the file's header gives 9.7 min)",
     "vision-avoid train --algo ppo --config": "a full run of the config named (ppo-hybrid: 1M "
