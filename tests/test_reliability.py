@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_training_resume import interrupt_at  # (one SB3 stop callback for both files)
 
 import baselines.harness.backends as backends
 import baselines.harness.evaluation as evaluation
@@ -522,7 +523,7 @@ def test_resume_falls_back_to_the_newest_checkpoint_left_and_keeps_the_record(tm
     out = tmp_path / "run"
 
     with pytest.raises(KeyboardInterrupt):
-        training.train(settings, out, callback=_interrupt_at(400))
+        training.train(settings, out, callback=interrupt_at(400))
     ckpt = out / "checkpoints"
     assert latest_checkpoint(ckpt) == 384
     checkpoint_files(ckpt, 384)["model"].unlink()  # the newest one is gone
@@ -540,7 +541,7 @@ def test_resume_with_every_checkpoint_gone_fails_in_one_line(tmp_path):
     settings = _tiny_training(tmp_path)
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        training.train(settings, out, callback=_interrupt_at(300))
+        training.train(settings, out, callback=interrupt_at(300))
     for model in (out / "checkpoints").glob("rl_model_*_steps.zip"):
         model.unlink()
     before = json.loads((out / "run.json").read_text())
@@ -558,18 +559,6 @@ def test_a_second_training_into_the_same_folder_is_refused(tmp_path):
         with pytest.raises(OutputError, match=f"in use by another run \\(pid {os.getpid()}\\)"):
             training.train(_tiny_training(tmp_path), out)
     assert not (out / "run.json").exists()
-
-
-def _interrupt_at(steps: int):
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class InterruptAt(BaseCallback):
-        def _on_step(self):
-            if self.num_timesteps >= steps:
-                raise KeyboardInterrupt
-            return True
-
-    return InterruptAt()
 
 
 def test_a_shipped_copy_is_committed_and_loads(tmp_path):
