@@ -19,10 +19,10 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 
 
-def load_make_report():
-    spec = importlib.util.spec_from_file_location(
-        "make_report", ROOT / "scripts" / "make_report.py"
-    )
+def load_script(name: str = "make_report"):
+    """The module of ``scripts/<name>.py`` (``make_report``: the measurements; ``report_blocks``:
+    the generated blocks)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -97,11 +97,11 @@ def test_committed_calibration_and_validation_match_the_suites_file():
 
 
 def test_headline_blocks_equal_the_generator_output():
-    report = load_make_report()
+    measure, report = load_script(), load_script("report_blocks")
     table = json.loads(report.LEVELS_TABLE.read_text())
     assert table["suites"] == [s.name for s in level_suites()]
-    assert table["policies"] == list(report.LEVELS_TABLE_AGENTS)
-    assert table["seed"] == report.LEVELS_TABLE_SEED
+    assert table["policies"] == list(measure.LEVELS_TABLE_AGENTS)
+    assert table["seed"] == measure.LEVELS_TABLE_SEED
     block = report.headline_table(table)
     for path in (report.README, report.REPORT):
         text = path.read_text()
@@ -115,7 +115,7 @@ def test_headline_blocks_equal_the_generator_output():
 
 
 def test_headline_table_cells_and_checks():
-    report = load_make_report()
+    report = load_script("report_blocks")
     cell = {
         "episodes": 4,
         "mean_safe_spl": 0.5,

@@ -1,25 +1,20 @@
 """The generated blocks of README.md, docs/REPORT.md and the docs pages equal what
-scripts/make_report.py renders from the results committed under docs/results/ (no hand-pasted
+scripts/report_blocks.py renders from the results committed under docs/results/ (no hand-pasted
 numbers in them)."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
+from test_levels import load_script  # (the one loader of scripts/)
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def report():
-    spec = importlib.util.spec_from_file_location(
-        "make_report", ROOT / "scripts" / "make_report.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("report_blocks")
 
 
 def test_every_generated_block_equals_the_generator_output(report):

@@ -6,6 +6,7 @@ import shutil
 
 import numpy as np
 import pytest
+from test_levels import load_script  # (the one loader of scripts/)
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("rliable")
@@ -132,20 +133,10 @@ def test_compare_aggregates_learned_agents_over_their_seeds(tmp_path, monkeypatc
     assert "| standard | ppo@seed-99 |" in (out / "table.md").read_text()
 
 
-def load_make_report():
-    import importlib.util
-
-    path = MODELS_DIR.parents[1] / "scripts" / "make_report.py"
-    spec = importlib.util.spec_from_file_location("make_report", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_learned_seeds_blocks_equal_the_generator_output():
     """README and REPORT hold the block the report script makes of the committed aggregate (or
     the line saying how to measure it)."""
-    report = load_make_report()
+    report = load_script("report_blocks")
     for path, base in (
         (report.ROOT / "README.md", report.ROOT),
         (report.ROOT / "docs" / "REPORT.md", report.ROOT / "docs"),
@@ -160,7 +151,7 @@ def test_learned_seeds_blocks_equal_the_generator_output():
 
 
 def test_the_learned_seeds_section_renders_the_aggregate():
-    report = load_make_report()
+    report = load_script("report_blocks")
     success = {"runs": 3, "iqm": 0.9, "iqm_ci": [0.8, 1.0], "mean": 0.85, "mean_ci": [0.7, 1.0]}
     ret = {"runs": 3, "iqm": 10.0, "iqm_ci": [8.0, 12.0], "mean": 9.5, "mean_ci": [7.0, 12.0]}
     beside = {"episodes": 100, "success": {"mean": 1.0, "mean_ci": [0.96, 1.0]},
