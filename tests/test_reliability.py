@@ -571,3 +571,63 @@ def test_a_shipped_copy_is_committed_and_loads(tmp_path):
     target = copy_model(tmp_path / "run", "ppo", source="final", models_dir=tmp_path / "models")
     assert check_committed(target) == ["model.zip", "vecnormalize.pkl", "run.json"]
     assert load_learned_agent(target, make_config({"task": {"time_limit_factor": 0.05}}))
+
+
+#: A wrapper that stalls the second training env (seeded 1) once, after writing a marker file: the
+#: learner then waits on that env's pipe having already read the first env's reply.
+STALL_WRAPPER = """
+import os, time
+import gymnasium as gym
+
+class StallSecondEnv(gym.Wrapper):
+    def __init__(self, env, marker, at):
+        super().__init__(env)
+        self.marker, self.at, self.second, self.steps = marker, at, False, 0
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self.second = seed == 1
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        self.steps += 1
+        if self.second and self.steps == self.at and not os.path.exists(self.marker):
+            open(self.marker, "w").close()
+            time.sleep(30)
+        return super().step(action)
+"""
+
+
+@pytest.mark.slow
+def test_sigterm_while_the_learner_waits_on_a_subprocess_env_exits_cleanly(tmp_path):
+    """SIGTERM in the middle of ``SubprocVecEnv.step_wait`` (one env's reply read, the other's not):
+    the training stops at once with exit 143 and no process left, and resumes. (SB3's
+    ``close`` would wait on the pipe whose reply was already read, forever.)"""
+    import yaml
+    from test_training_resume import cli_train
+
+    (tmp_path / "stall.py").write_text(STALL_WRAPPER)
+    marker = tmp_path / "stalled"
+    settings = _tiny_training(tmp_path, vec_env="subproc", checkpoint_freq=64)
+    config = Path(settings.config)
+    hyperparams = yaml.safe_load(config.read_text())
+    stall = {"stall.StallSecondEnv": {"marker": str(marker), "at": 50}}
+    hyperparams["VisionAvoid-v0"]["env_wrapper"] = [stall]
+    config.write_text(yaml.safe_dump(hyperparams))
+    out = tmp_path / "run"
+    cmd = cli_train(settings, out)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT)])}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        assert wait_for(marker.exists, timeout=300)
+        time.sleep(0.5)  # the first env's reply is read: the learner waits on the second's pipe
+        workers = children(proc.pid)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=20)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143 and "terminated" in err and "Traceback" not in err, err
+    assert json.loads((out / "run.json").read_text())["status"] == "interrupted"
+    assert wait_for(lambda: not alive(workers), timeout=10), alive(workers)
+    resumed = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, env=env)
+    assert resumed.returncode == 0 and check_committed(out), resumed.stderr

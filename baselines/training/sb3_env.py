@@ -43,8 +43,8 @@ def make_env_for(model: str | Path, n_envs: int = 1, seed: int | None = None, **
     """
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from .envs import make_vec_env
     from .hyperparams import resolve_hyperparams
-    from .training import make_vec_env
 
     if isinstance(model, str) and model in SHIPPED_MODELS:
         model = MODELS_DIR / model

@@ -1,4 +1,6 @@
-"""Stable-Baselines3 on the batched env: a ``VecEnv`` over :class:`VisionAvoidVectorEnv`.
+"""The project's Stable-Baselines3 ``VecEnv`` classes: :class:`BatchedVecEnv` over the batched
+:class:`VisionAvoidVectorEnv`, and :class:`WorkerVecEnv`, SB3's ``SubprocVecEnv`` that can also end
+its workers without their cooperation (why: :mod:`baselines.training.envs`).
 
 SB3's own vectorisation (``DummyVecEnv``) steps ``n`` single envs one after the other in Python;
 :class:`BatchedVecEnv` hands SB3 the natively batched
@@ -30,13 +32,15 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
-from stable_baselines3.common.vec_env import VecEnv, VecMonitor
+from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecMonitor
 
 import vision_avoid_env  # noqa: F401  (registers the ids)
 from vision_avoid_env.vector_env import RESET_INFO_KEYS, STEP_INFO_KEYS, VisionAvoidVectorEnv
 
 #: The scalar info keys copied into each sub-env's SB3 info dict.
 INFO_KEYS = (*STEP_INFO_KEYS, "time")
+#: Seconds a :class:`WorkerVecEnv` worker gets to exit on SIGTERM before SIGKILL.
+STOP_GRACE_S = 5.0
 
 
 class BatchedVecEnv(VecEnv):
@@ -149,9 +153,30 @@ def make_batched_vec_env(
     env_id: str, n_envs: int, seed: int | None = None, env_kwargs: Mapping | None = None
 ) -> VecEnv:
     """A monitored :class:`BatchedVecEnv` (``VecMonitor`` adds the ``episode`` infos SB3 logs),
-    seeded ``seed + i`` at its first reset: what ``training.make_vec_env`` returns for
+    seeded ``seed + i`` at its first reset: what ``envs.make_vec_env`` returns for
     ``--vec-env batched``."""
     env = VecMonitor(BatchedVecEnv(env_id, n_envs, **dict(env_kwargs or {})))
     if seed is not None:
         env.seed(seed)
     return env
+
+
+class WorkerVecEnv(SubprocVecEnv):
+    """SB3's ``SubprocVecEnv`` (one worker process per env) that can also end its workers without
+    their cooperation: :meth:`stop`, for a run interrupted while its pipes may be mid-message."""
+
+    def stop(self) -> None:
+        """End the workers by SIGTERM (SIGKILL after :data:`STOP_GRACE_S`) and close the pipes,
+        without reading or writing them."""
+        if self.closed:
+            return
+        for process in self.processes:
+            process.terminate()
+        for process in self.processes:
+            process.join(STOP_GRACE_S)
+            if process.is_alive():
+                process.kill()
+                process.join()
+        for remote in self.remotes:
+            remote.close()
+        self.closed = True

@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import copy
 import datetime
-import importlib
 import io
 import json
 import pickle
@@ -61,14 +60,10 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
-
-import vision_avoid_env  # noqa: F401  (registers the env ids in every process)
 
 from .. import CONFIGS
 from ..agents.learned.loading import ALGOS, algo_class
-from ..agents.learned.wrappers import WRAPPERS
 from ..errors import ConfigError, UsageError
 from ..harness.io import (
     MANIFEST,
@@ -81,7 +76,6 @@ from ..harness.io import (
 )
 from ..harness.suites import TRAINING_SEED_LIMIT
 from .checkpoints import (
-    Resumable,
     checkpoint_files,
     load_checkpoint_file,
     read_json_object,
@@ -90,6 +84,7 @@ from .checkpoints import (
     resume_point,
     save_checkpoint,
 )
+from .envs import VEC_ENVS, check_env, close_vec_env, make_vec_env
 from .hyperparams import (  # noqa: F401  (re-exported: the training API reads hyperparameters)
     Hyperparams,
     LinearSchedule,
@@ -101,8 +96,6 @@ from .hyperparams import (  # noqa: F401  (re-exported: the training API reads h
     shown,
 )
 
-#: Vectorisation of the training envs.
-VEC_ENVS = ("dummy", "subproc", "batched")
 #: The hyperparameter files shipped with the project.
 CONFIG_DIR = CONFIGS / "train"
 #: Longest default interval between validation evaluations (timesteps).
@@ -177,71 +170,6 @@ class TrainSettings:
     def config_path(self) -> Path:
         """The hyperparameter file actually read."""
         return Path(self.config) if self.config is not None else CONFIG_DIR / f"{self.algo}.yaml"
-
-
-# ---------------------------------------------------------------------------------- envs
-def make_env(env_id: str, env_wrapper=(), **env_kwargs) -> gym.Env:
-    """One env ``env_id`` with the ``env_wrapper`` pairs ``(class path, kwargs)`` applied, innermost first.
-
-    Module level (picklable by reference) so that subprocess workers rebuild it themselves.
-    """
-    from stable_baselines3.common.monitor import Monitor
-
-    env = Monitor(gym.make(env_id, **env_kwargs))
-    for name, kwargs in env_wrapper:
-        env = _wrapper_class(name)(env, **kwargs)
-    return env
-
-
-def _wrapper_class(name: str):
-    if name in WRAPPERS:
-        return WRAPPERS[name]
-    module, _, cls = name.rpartition(".")
-    try:
-        return getattr(importlib.import_module(module), cls)
-    except (ImportError, AttributeError, ValueError):
-        raise ConfigError(f"env_wrapper '{name}' cannot be imported") from None
-
-
-def check_env(env_id: str, hp: Hyperparams, seed: int) -> None:
-    """Build and reset one training env in this process, so that an unknown env id, a bad
-    ``env_kwargs`` or ``env_wrapper`` fails here in one line, not in every subprocess worker."""
-    try:
-        env = make_env(env_id, hp.env_wrapper, **hp.env_kwargs)
-    except gym.error.Error as exc:
-        raise ConfigError(f"env '{env_id}': {exc}") from None
-    except TypeError as exc:
-        raise ConfigError(
-            f"env '{env_id}': bad env_kwargs or env_wrapper arguments: {exc}"
-        ) from None
-    try:
-        env.reset(seed=seed)
-    finally:
-        env.close()
-
-
-def make_vec_env(env_id: str, hp: Hyperparams, n_envs: int, seed: int, vec_env: str = "dummy"):
-    """The vectorised envs (``dummy``, ``subproc`` or ``batched``), seeded ``seed + i``."""
-    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
-    if vec_env == "batched":
-        if hp.env_wrapper:
-            raise ConfigError(
-                "--vec-env batched does not support env_wrapper entries; use dummy or subproc"
-            )
-        from .sb3_vec import make_batched_vec_env
-
-        return make_batched_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=hp.env_kwargs)
-    kwargs = {"env_id": env_id, "env_wrapper": hp.env_wrapper, **hp.env_kwargs}
-    return sb3_make_vec_env(
-        make_env,
-        n_envs=n_envs,
-        seed=seed,
-        env_kwargs=kwargs,
-        vec_env_cls=SubprocVecEnv if vec_env == "subproc" else DummyVecEnv,
-        wrapper_class=Resumable,
-    )
 
 
 # ---------------------------------------------------------------------------------- callbacks
@@ -488,6 +416,7 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
     threads = torch.get_num_threads()
     torch.set_num_threads(settings.torch_threads)
     env = eval_env = None
+    finished = False
     try:
         from stable_baselines3.common.callbacks import CallbackList
         from stable_baselines3.common.vec_env import VecNormalize
@@ -606,12 +535,13 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
         if eval_every > 0 and evaluation.evaluations_results:
             record["validation"] = _validation_summary(evaluation)
         commit_final_model(out, model, record)
+        finished = True
         return record
     finally:
         torch.set_num_threads(threads)
         for e in (env, eval_env):
             if e is not None:
-                e.close()
+                close_vec_env(e, interrupted=not finished)
 
 
 def commit_final_model(out: Path, model, record: dict) -> None:
