@@ -216,14 +216,14 @@ def test_set_state_keeps_the_render_mode():
 
 
 def test_set_state_readies_a_never_reset_make_env():
-    """``gym.make`` adds no OrderEnforcing wrapper (the env enforces the order itself), so a
-    snapshot restored into a never-reset env steps at once. Gymnasium's passive checker wants a
-    reset through it before its first step, so this env is made without it."""
+    """``gym.make`` adds no wrapper with an episode state of its own (no OrderEnforcing, no passive
+    checker, which wants a reset through it before its first step), so a snapshot restored into a
+    never-reset env with the default wrappers steps at once."""
     source = gym.make("VisionAvoidPaper-v0")
     source.reset(seed=0)
     snapshot = source.unwrapped.get_state()
     expected = source.step(np.array([1.0, 0.0], dtype=np.float32))
-    env = gym.make("VisionAvoidPaper-v0", disable_env_checker=True)
+    env = gym.make("VisionAvoidPaper-v0")
     env.unwrapped.set_state(snapshot)
     got = env.step(np.array([1.0, 0.0], dtype=np.float32))
     assert data_equivalence(got, expected, exact=True)
@@ -265,15 +265,16 @@ def test_impossible_procedural_settings_get_one_config_error_naming_them(overrid
 
 
 def test_reset_with_a_state_option_continues_a_snapshot_through_every_wrapper():
-    """``gym.make``'s passive checker wants its own reset before a first step; a reset that
-    restores the snapshot satisfies it, and the episode continues bit for bit."""
+    """A wrapper with an episode state of its own (here Gymnasium's passive checker, asked for)
+    wants its own reset before a first step; a reset that restores the snapshot satisfies it, and
+    the episode continues bit for bit."""
     source = gym.make("VisionAvoidPaper-v0")
     source.reset(seed=0)
     action = np.array([1.0, 0.2], dtype=np.float32)
     for _ in range(3):
         source.step(action)
     snapshot = source.unwrapped.get_state()
-    env = gym.make("VisionAvoidPaper-v0")  # never reset, default wrappers
+    env = gym.make("VisionAvoidPaper-v0", disable_env_checker=False)  # never reset
     obs, info = env.reset(options={"state": snapshot})
     assert info["time"] == pytest.approx(3 * env.unwrapped.dt) and info["path"] is not None
     assert env.observation_space.contains(obs)

@@ -39,7 +39,7 @@ def test_env_checker_passes_without_warnings(env_id):
 def test_passive_env_checker_is_silent(env_id):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        env = gym.make(env_id)
+        env = gym.make(env_id, disable_env_checker=False)  # (gym.make adds it only if asked)
         env.reset(seed=SEED)
         env.step(env.action_space.sample())
         env.close()
@@ -159,13 +159,12 @@ def test_spec_round_trips_through_json_and_remakes_the_env(env_id):
 
 
 @pytest.mark.parametrize("env_id", IDS)
-def test_make_applies_the_passive_checker_and_the_env_enforces_the_order(env_id):
-    """``gym.make`` wraps in the passive checker only: the env's own time limit (seconds) is the one
-    that ends episodes in time, and the env itself refuses ``step`` and ``render`` before a reset,
-    as ``OrderEnforcing`` would."""
+def test_make_adds_no_wrapper_and_the_env_enforces_the_order(env_id):
+    """``gym.make`` adds no wrapper: the env's own time limit (seconds) is the one that ends
+    episodes in time, the env itself refuses ``step`` and ``render`` before a reset, as
+    ``OrderEnforcing`` would, and a ``set_state`` needs no reset through a passive checker."""
     env = gym.make(env_id)
-    names = [type(w).__name__ for w in _wrapper_chain(env)]
-    assert names == ["PassiveEnvChecker"]
+    assert [type(w).__name__ for w in _wrapper_chain(env)] == []
     with pytest.raises(gym.error.ResetNeeded):
         gym.make(env_id).step(env.action_space.sample())
     with pytest.raises(gym.error.ResetNeeded):

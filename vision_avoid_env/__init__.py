@@ -3,9 +3,10 @@
 Importing the package registers ``VisionAvoid-v0`` (procedural scenarios) and ``VisionAvoidPaper-v0``
 (the paper's Sec. IV scenario), and ``VisionAvoid-Level0-v0`` ... ``VisionAvoid-Level3-v0`` (the
 difficulty levels, the suites ``level-0`` ... ``level-3``). All accept nested config overrides through
-``gym.make`` (which adds no ``TimeLimit`` of a fixed step count: the env's own time limit, in
-seconds, ends episodes); ``gym.make_vec(id, num_envs=N)`` gives the natively batched
-:class:`VisionAvoidVectorEnv`.
+``gym.make``, which adds no wrapper (no ``TimeLimit`` of a fixed step count: the env's own time
+limit, in seconds, ends episodes; no ``OrderEnforcing`` or passive checker: the env enforces the
+order itself, and a :meth:`~VisionAvoidEnv.set_state` needs no reset);
+``gym.make_vec(id, num_envs=N)`` gives the natively batched :class:`VisionAvoidVectorEnv`.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -72,10 +73,13 @@ for _env_id, _overrides in ENV_IDS.items():
             id=_env_id,
             entry_point="vision_avoid_env.env:VisionAvoidEnv",
             vector_entry_point="vision_avoid_env.vector_env:VisionAvoidVectorEnv",
-            # The env's own time limit (seconds, ``task.time_limit_factor``) is the one rule that
-            # ends episodes in time, and the env enforces reset-before-step itself (so that a
-            # set_state needs no reset): gym.make adds neither TimeLimit nor OrderEnforcing.
+            # Every episode's state is the env's own, so that a set_state alone restores it (no
+            # reset needed): gym.make adds no wrapper keeping state of its own. No TimeLimit (the
+            # env's time limit, in seconds, is the one rule that ends episodes in time), no
+            # OrderEnforcing (the env refuses step before reset itself), no PassiveEnvChecker
+            # (it wants a reset through it before the first step; the tests run its checks).
             max_episode_steps=None,
             order_enforce=False,
+            disable_env_checker=True,
             kwargs=_overrides,
         )

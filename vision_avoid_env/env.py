@@ -103,10 +103,11 @@ class VisionAvoidEnv(gym.Env):
     After an episode has ended (``terminated`` or ``truncated``), ``step`` raises
     :class:`gymnasium.error.ResetNeeded` until ``reset`` (as before the first reset): an ended episode
     does not go on paying rewards. The env enforces this order itself, so ``gym.make`` adds no
-    ``OrderEnforcing`` wrapper either (a :meth:`set_state` on a never-reset env is ready to step).
-    Through wrappers, ``reset(options={"state": snapshot})`` restores a snapshot as a reset does
-    (each wrapper sees a reset, Gymnasium's passive checker included, which otherwise wants a reset
-    through it before the first step) and returns the restored state's observation and info.
+    ``OrderEnforcing`` wrapper either, nor Gymnasium's passive checker (which wants a reset through
+    it before the first step): a :meth:`set_state` on a never-reset ``gym.make`` env is ready to
+    step. Through wrappers that keep state of their own, ``reset(options={"state": snapshot})``
+    restores a snapshot as a reset does (each wrapper sees a reset) and returns the restored state's
+    observation and info.
     ``info`` carries ``is_success``, ``collision``, ``cost``, ``clearance`` (m to the nearest obstacle
     surface, robot disc excluded), ``cross_track_error``, ``progress``, ``time`` and ``rewards``; ``reset``
     puts the prescribed :class:`~vision_avoid_env.paths.Path` in ``info["path"]``.

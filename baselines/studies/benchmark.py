@@ -3,9 +3,10 @@
 Sections (each a function below; the JSON has one entry per section):
 
 1. ``single_env``: ``VisionAvoid-v0`` versus ``Pendulum-v1``, one env through ``gym.make`` (default
-   wrappers: Pendulum's PassiveEnvChecker, OrderEnforcing, TimeLimit; VisionAvoid's the passive
-   checker only, as it enforces the order and its time limit itself), and the same unwrapped,
-   which shows what the wrappers cost;
+   wrappers: Pendulum's PassiveEnvChecker, OrderEnforcing, TimeLimit; VisionAvoid's none, as it
+   enforces the order and its time limit itself; ``bench_core.json`` of 2026-12 was measured with
+   VisionAvoid's passive checker, which it no longer gets), and the same unwrapped, which shows what
+   the wrappers cost;
 2. ``vector_env``: ``gym.make_vec("VisionAvoid-v0", num_envs=N)`` (the batched
    :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`) versus ``CartPoleVectorEnv`` at the
    same N and single-env ``Pendulum-v1``, with the autoresets' share of the time, count per step
