@@ -48,7 +48,6 @@ files you trust.
 
 from __future__ import annotations
 
-import copy
 import datetime
 import io
 import json
@@ -59,8 +58,6 @@ import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
-
-import numpy as np
 
 from .. import CONFIGS
 from ..agents.learned.loading import ALGOS, algo_class
@@ -82,7 +79,6 @@ from .checkpoints import (
     read_training_state,
     restore_training_state,
     resume_point,
-    save_checkpoint,
 )
 from .envs import VEC_ENVS, check_env, close_vec_env, make_vec_env
 from .hyperparams import (  # noqa: F401  (re-exported: the training API reads hyperparameters)
@@ -170,97 +166,6 @@ class TrainSettings:
     def config_path(self) -> Path:
         """The hyperparameter file actually read."""
         return Path(self.config) if self.config is not None else CONFIG_DIR / f"{self.algo}.yaml"
-
-
-# ---------------------------------------------------------------------------------- callbacks
-def _callbacks():
-    """The callback classes (defined lazily: SB3 is an optional dependency)."""
-    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
-
-    class HeldOutEval(EvalCallback):
-        """``EvalCallback`` every ``every`` timesteps (absolute, so a resumed run keeps the grid) on
-        the same validation episodes each time (the eval env is reseeded with ``eval_seed``)."""
-
-        def __init__(self, eval_env, every: int, eval_seed: int, **kwargs):
-            super().__init__(eval_env, eval_freq=1, **kwargs)
-            self.every, self.eval_seed = every, eval_seed
-
-        def _init_callback(self) -> None:
-            super()._init_callback()
-            self._next = (self.model.num_timesteps // self.every + 1) * self.every
-
-        def _on_step(self) -> bool:
-            if self.num_timesteps < self._next:
-                return True
-            self._next = (self.num_timesteps // self.every + 1) * self.every
-            self.eval_env.seed(self.eval_seed)
-            return super()._on_step()
-
-        #: The evaluation log and the best mean return so far (EvalCallback's attributes).
-        STATE = ("evaluations_timesteps", "evaluations_results", "evaluations_length",
-                 "evaluations_successes", "best_mean_reward", "last_mean_reward")  # fmt: skip
-
-        def state(self) -> dict:
-            """What a checkpoint keeps of the evaluations so far."""
-            return {name: copy.deepcopy(getattr(self, name)) for name in self.STATE}
-
-        def load_state(self, state: dict) -> None:
-            """Continue from a checkpoint's :meth:`state`."""
-            for name in self.STATE:
-                setattr(self, name, state[name])
-
-        def restore(self, log_file: Path, up_to: int) -> None:
-            """Continue the log of an interrupted run: its evaluations up to the checkpoint at
-            ``up_to`` timesteps (later ones are redone) and their best mean return."""
-            with np.load(log_file) as log:
-                keep = log["timesteps"] <= up_to
-                self.evaluations_timesteps = log["timesteps"][keep].tolist()
-                self.evaluations_results = log["results"][keep].tolist()
-                self.evaluations_length = log["ep_lengths"][keep].tolist()
-                if "successes" in log:
-                    self.evaluations_successes = log["successes"][keep].tolist()
-            if self.evaluations_results:
-                self.best_mean_reward = float(np.max(np.mean(self.evaluations_results, axis=1)))
-
-    class SaveVecNormalize(BaseCallback):
-        """Save the training env's normalisation statistics next to a new best model."""
-
-        def __init__(self, path: Path):
-            super().__init__()
-            self.path = path
-
-        def _on_step(self) -> bool:
-            vec_normalize = self.model.get_vec_normalize_env()
-            if vec_normalize is not None:
-                vec_normalize.save(str(self.path))
-            return True
-
-    class Checkpoint(BaseCallback):
-        """At the first rollout start at least ``every`` timesteps after the last checkpoint: model,
-        replay buffer, normalisation statistics, the training state with the ``evaluation``
-        callback's (when given), then ``latest.json``."""
-
-        def __init__(self, folder: Path, every: int, keep: int, evaluation=None):
-            super().__init__()
-            self.folder, self.every, self.keep = folder, every, keep
-            self.evaluation = evaluation
-
-        def _init_callback(self) -> None:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            self._next = (self.model.num_timesteps // self.every + 1) * self.every
-
-        def _on_rollout_start(self) -> None:
-            if self.model.num_timesteps >= self._next:
-                self._next = (self.model.num_timesteps // self.every + 1) * self.every
-                callbacks = (
-                    {} if self.evaluation is None else {"evaluation": self.evaluation.state()}
-                )
-                save_checkpoint(self.model, self.folder, self.keep, callbacks)
-
-        def _on_step(self) -> bool:
-            return True
-
-    return HeldOutEval, SaveVecNormalize, Checkpoint
 
 
 # ---------------------------------------------------------------------------------- the run
@@ -421,6 +326,8 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
         from stable_baselines3.common.callbacks import CallbackList
         from stable_baselines3.common.vec_env import VecNormalize
 
+        from .callbacks import Checkpoint, HeldOutEval, SaveVecNormalize, validation_summary
+
         env = make_vec_env(settings.env_id, hp, n_envs, settings.seed, settings.vec_env)
         # The same vectorisation for evaluation (SB3 syncs the normalisation wrapper by wrapper).
         eval_kind = "batched" if settings.vec_env == "batched" else "dummy"
@@ -470,7 +377,6 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
                 ) from None
         if hp.normalize is not None:
             eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
-        HeldOutEval, SaveVecNormalize, Checkpoint = _callbacks()
         callbacks = []
         eval_every = settings.evaluation_interval(timesteps)
         if eval_every > 0:
@@ -533,7 +439,7 @@ def _train_locked(settings, out: Path, resume, cls, raw, hp, progress_bar, verbo
         record["status"] = "complete"
         record["final_timesteps"] = int(model.num_timesteps)
         if eval_every > 0 and evaluation.evaluations_results:
-            record["validation"] = _validation_summary(evaluation)
+            record["validation"] = validation_summary(evaluation)
         commit_final_model(out, model, record)
         finished = True
         return record
@@ -567,31 +473,6 @@ def _commit_finished(out: Path) -> None:
     names = [name for name in ("model.zip", "vecnormalize.pkl") if (out / name).is_file()]
     commit_folder(out, [*names, "run.json"])
     print(f"the run in '{out}' had finished: committed its final model", file=sys.stderr)
-
-
-def _validation_summary(evaluation) -> dict:
-    """Where the best validation return was reached, its success rate, and the validation curve
-    (every evaluation's timesteps, mean return and success rate)."""
-    means = np.mean(evaluation.evaluations_results, axis=1)
-    best = int(np.argmax(means))
-    summary = {
-        "episodes": len(evaluation.evaluations_results[best]),
-        "best_timesteps": int(evaluation.evaluations_timesteps[best]),
-        "best_mean_return": float(means[best]),
-    }
-    successes = len(evaluation.evaluations_successes) == len(means)
-    if successes:
-        summary["best_success_rate"] = float(np.mean(evaluation.evaluations_successes[best]))
-    summary["curve"] = [
-        {"timesteps": int(t), "mean_return": float(m)}
-        | (
-            {"success_rate": float(np.mean(evaluation.evaluations_successes[i]))}
-            if successes
-            else {}
-        )
-        for i, (t, m) in enumerate(zip(evaluation.evaluations_timesteps, means))
-    ]
-    return summary
 
 
 def check_same_run(
