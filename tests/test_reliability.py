@@ -5,6 +5,7 @@ import csv
 import json
 import os
 import signal
+import socket
 import stat
 import subprocess
 import sys
@@ -104,7 +105,12 @@ def test_a_fifo_or_a_device_is_never_replaced(tmp_path):
     with pytest.raises(OutputError, match="is a character device"):
         results_io.atomic_write_text(null, "x")
     assert null.is_symlink() and stat.S_ISCHR(os.stat("/dev/null").st_mode)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo", "null"]  # no temporary left
+    with socket.socket(socket.AF_UNIX) as server:
+        server.bind(str(tmp_path / "sock"))
+        with pytest.raises(OutputError, match="is a socket"):
+            results_io.write_json(tmp_path / "sock", {"a": 1})
+        assert stat.S_ISSOCK(os.lstat(tmp_path / "sock").st_mode)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo", "null", "sock"]  # no temporary
 
 
 def test_bench_refuses_a_fifo_before_timing(tmp_path, capsys):
@@ -176,6 +182,20 @@ def test_disk_full_while_writing_results_is_one_line_and_commits_nothing(tmp_pat
     assert not [p for p in out.rglob("*.tmp")]  # no temporary file left
 
 
+def test_compare_commits_every_cell_and_the_grid(tmp_path):
+    out = tmp_path / "grid"
+    args = ["compare", "--agents", "naive,random", "--suites", "standard", "--episodes", "1"]
+    assert main([*args, "--out", str(out)]) == 0
+    names = check_committed(out)
+    cells = [name for name in names if name.startswith("runs/")]
+    assert cells == ["runs/standard/naive/manifest.json", "runs/standard/random/manifest.json"]
+    assert {"table.csv", "table.md", "summary.json"} <= set(names)
+    for cell in cells:  # each cell is an evaluate folder of its own
+        files = check_committed(out / Path(cell).parent)
+        assert files[-2:] == ["episodes.csv", "summary.json"], files  # after the trajectories
+    assert not (out / ".episodes").exists()
+
+
 # ---------------------------------------------------------------------------- 1: content-keyed resume
 def test_resume_reruns_episodes_whose_inputs_changed_and_says_so(tmp_path, monkeypatch, capsys):
     cache = EpisodeCache(tmp_path, resume=False)
@@ -225,6 +245,24 @@ def test_a_second_writer_gets_one_line_naming_the_holder(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and f"pid {os.getpid()}" in err
     assert not (out / "episodes.csv").exists()
     assert main([*EVALUATE, "--episodes", "1", "--out", str(out)]) == 0  # released
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["compare", "--agents", "naive", "--suites", "standard", "--episodes", "1"],
+     ["sweep", "--algo", "ppo", "--seeds", "0", "--suites", "standard", "--episodes", "1"]],
+    ids=["compare", "sweep"],
+)  # fmt: skip
+def test_compare_and_sweep_take_the_folder_lock_too(tmp_path, capsys, args):
+    if args[0] == "sweep":
+        pytest.importorskip("stable_baselines3")
+    out = tmp_path / "out"
+    out.mkdir()
+    with RunLock(out):
+        assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"in use by another run (pid {os.getpid()})" in err
+    assert sorted(p.name for p in out.iterdir()) == [".lock"]  # nothing written
 
 
 def test_the_lock_goes_with_a_killed_holder(tmp_path):
