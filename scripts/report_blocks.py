@@ -42,6 +42,9 @@ SWITCHING_RUNS = {
         ["--seeds", "100", "--dt", "0.05", "--gains", "camera-20hz"],
     ),
 }
+#: The committed summaries of the slow suite's fault campaign (``FAULT_CAMPAIGN_SUMMARY``).
+FAULT_CAMPAIGNS = (ROOT / "docs" / "results" / "fault_campaign.json",)
+RELIABILITY_PAGE = ROOT / "docs" / "reliability.md"
 #: The committed aggregate of the learned agents over their seeds (``compare``'s ``aggregate.json``).
 LEARNED_SEEDS = ROOT / "docs" / "results" / "learned_seeds.json"
 LEARNED_SEEDS_FIGURE = ROOT / "docs" / "figures" / "learned_seeds_profile.png"
@@ -322,6 +325,39 @@ def discretisation_block(result: dict) -> str:
     )
 
 
+def fault_campaign_block(runs: dict[str, dict]) -> str:
+    """What the fault campaigns tried and found, from :data:`FAULT_CAMPAIGNS` (file name ->
+    summary): one line per run."""
+    lines = []
+    for name, summary in runs.items():
+        kills, same = summary["kills"], summary["identical"]
+        parts = []
+        if summary["evaluations"]:
+            parts.append(
+                f"{summary['evaluations']} evaluations (`{summary['evaluation_unit']}`): "
+                f"{same['evaluations']} gave the undisturbed run's `episodes.csv`"
+            )
+        if summary["trainings"]:
+            parts.append(
+                f"{summary['trainings']} trainings ({summary['training_unit']}), "
+                f"{summary['trainings_resumed_from_a_checkpoint']} of them resumed from a "
+                f"checkpoint: {same['trainings']} ended bit for bit as the undisturbed run"
+            )
+        lines.append(
+            f"- `docs/results/{name}` (`FAULT_CAMPAIGN={summary['evaluations']},"
+            f"{summary['trainings']}`, {summary['duration_s'] / 60:.0f} min): "
+            + "; ".join(parts)
+            + f". Kills: {kills['SIGKILL']} SIGKILL, {kills['SIGTERM']} SIGTERM, "
+            f"{kills['finished_before_kill']} runs finished before their moment came; "
+            f"{summary['orphans']} processes outlived their run."
+        )
+    return block(
+        "fault campaign",
+        "Run as `FAULT_CAMPAIGN=E,T FAULT_CAMPAIGN_SUMMARY=FILE pytest -m slow -k fault_campaign "
+        "tests/test_reliability.py`:\n\n" + "\n".join(lines),
+    )
+
+
 def learned_seeds_section(data: dict, figure: str) -> str:
     """The block of the learned agents over their training seeds (``figure``: the performance
     profile's path from the file the block goes into)."""
@@ -368,6 +404,11 @@ BLOCKS = (
         (REPRODUCING_PAGE,),
         *markers("discretisation table"),
         lambda path: discretisation_block(load(DISCRETISATION_RESULT)),
+    ),
+    (
+        (RELIABILITY_PAGE,),
+        *markers("fault campaign"),
+        lambda path: fault_campaign_block({p.name: load(p) for p in FAULT_CAMPAIGNS}),
     ),
     (
         (README, REPORT),

@@ -58,3 +58,24 @@ def test_sec4_and_switching_blocks_render_the_numbers_they_are_given(report):
     }
     table = report.switching_block({"1 ms": study})
     assert "| 1 ms | 20 | 1.5 / 3 | 1 | 0 |" in table
+
+
+def test_the_fault_campaign_block_renders_its_counts(report):
+    summary = {
+        "evaluations": 0,
+        "trainings": 20,
+        "evaluation_unit": "evaluate --agent reference",
+        "training_unit": "train --algo ppo (tiny)",
+        "kills": {"SIGKILL": 9, "SIGTERM": 8, "finished_before_kill": 3},
+        "trainings_resumed_from_a_checkpoint": 14,
+        "identical": {"evaluations": 0, "trainings": 20},
+        "orphans": 0,
+        "duration_s": 1500,
+    }
+    text = report.fault_campaign_block({"fault_campaign.json": summary})
+    for piece in ("`docs/results/fault_campaign.json` (`FAULT_CAMPAIGN=0,20`, 25 min)",
+                  "20 trainings (train --algo ppo (tiny))", "14 of them resumed",
+                  "20 ended bit for bit", "9 SIGKILL, 8 SIGTERM", "3 runs finished",
+                  "0 processes outlived"):  # fmt: skip
+        assert piece in text, piece
+    assert "evaluations (" not in text  # none in this campaign
