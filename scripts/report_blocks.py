@@ -43,7 +43,10 @@ SWITCHING_RUNS = {
     ),
 }
 #: The committed summaries of the slow suite's fault campaign (``FAULT_CAMPAIGN_SUMMARY``).
-FAULT_CAMPAIGNS = (ROOT / "docs" / "results" / "fault_campaign.json",)
+FAULT_CAMPAIGNS = tuple(
+    ROOT / "docs" / "results" / name
+    for name in ("fault_campaign.json", "fault_campaign_evaluations.json")
+)
 RELIABILITY_PAGE = ROOT / "docs" / "reliability.md"
 #: The committed aggregate of the learned agents over their seeds (``compare``'s ``aggregate.json``).
 LEARNED_SEEDS = ROOT / "docs" / "results" / "learned_seeds.json"
