@@ -409,7 +409,7 @@ BLOCKS = (
         lambda path: discretisation_block(load(DISCRETISATION_RESULT)),
     ),
     (
-        (RELIABILITY_PAGE,),
+        (README, RELIABILITY_PAGE),
         *markers("fault campaign"),
         lambda path: fault_campaign_block({p.name: load(p) for p in FAULT_CAMPAIGNS}),
     ),
