@@ -31,6 +31,70 @@ def test_stream_draws_equal_numpys_and_hand_the_state_back(seed):
     assert ours.random() == numpy_rng.random()
 
 
+@pytest.mark.parametrize("delta", [0, 1, 2, 3, 255, 768, 3 * 4 * 256, 123_457])
+def test_advance_skips_draws_as_random_does_keeping_the_buffer(delta):
+    ours, numpy_rng = np.random.default_rng(delta), np.random.default_rng(delta)
+    ours.integers(0, 7)  # a buffered half of a 32-bit draw
+    numpy_rng.integers(0, 7)
+    stream = pcg64.stream_of(ours)
+    pcg64.advance(stream, delta)
+    pcg64.restore(ours, stream)
+    numpy_rng.random(delta)  # (PCG64.advance would also clear the buffered half)
+    assert ours.bit_generator.state == numpy_rng.bit_generator.state
+    raw = np.random.default_rng(delta).bit_generator.random_raw(50)
+    stream = pcg64.stream_of(np.random.default_rng(delta))
+    assert [pcg64.next_raw(stream) for _ in range(50)] == raw.tolist()
+
+
+def test_ndtri_is_scipys_bit_for_bit():
+    from scipy.special import ndtri as scipy_ndtri
+
+    from vision_avoid_env.core.noise import HALF_ULP, ndtri
+
+    rng = np.random.default_rng(0)
+    u = np.concatenate(
+        [rng.random(20_000), rng.random(2_000) * 1e-13, 1.0 - rng.random(2_000) * 1e-12]
+    )
+    u = np.concatenate([u + HALF_ULP, [HALF_ULP, 0.5, 1.0 - 2.0**-53 + HALF_ULP]])
+    assert [ndtri(v) for v in u.tolist()] == scipy_ndtri(u).tolist()
+    assert ndtri(0.0) == -math.inf and ndtri(1.0) == math.inf and math.isnan(ndtri(1.5))
+
+
+@pytest.mark.parametrize("model", ["none", "uniform", "gaussian"])
+def test_a_block_of_camera_numbers_is_numpys_random_block(model):
+    from scipy.special import ndtri as scipy_ndtri
+
+    from vision_avoid_env.camera import FRAMES_PER_DRAW, draw_frame_uniforms
+
+    rng, level, h = np.random.default_rng(5), 0.05, 2.0**-54
+    block = draw_frame_uniforms(rng, 3, model, level)
+    want = np.random.default_rng(5).random((FRAMES_PER_DRAW, 3, 3))
+    if model == "uniform":  # the definition in NumPy operations
+        want[:, :2] = want[:, :2] * (2.0 * level) + (1.0 - level + 2.0 * level * h)
+    elif model == "gaussian":
+        want[:, :2] = scipy_ndtri(want[:, :2] + h) * level + 1.0
+    np.testing.assert_array_equal(block, want)
+    assert rng.random() == np.random.default_rng(5).random(3 * 3 * FRAMES_PER_DRAW + 1)[-1]
+
+
+@pytest.mark.parametrize("kind", ["periodic", "markov"])
+def test_initial_drop_out_states_are_numpys_draws(kind):
+    from vision_avoid_env.dropout import make_dropout
+
+    model = make_dropout(kind, 0.05)
+    rng = np.random.default_rng(11)
+    rng.integers(0, 3)  # a buffered half
+    got = model.initial_state(rng, 6)
+    numpy_rng = np.random.default_rng(11)
+    numpy_rng.integers(0, 3)
+    if kind == "periodic":
+        want = numpy_rng.integers(0, model.frames_per_period, size=6)
+    else:
+        want = numpy_rng.random(6) < model.loss_fraction
+    assert got.tolist() == want.astype(np.int64).tolist()
+    assert rng.bit_generator.state == numpy_rng.bit_generator.state
+
+
 def test_a_non_pcg64_generator_is_refused():
     with pytest.raises(ValueError, match="PCG64"):
         pcg64.stream_of(np.random.Generator(np.random.MT19937(0)))

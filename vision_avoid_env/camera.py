@@ -6,21 +6,21 @@ obstacle the bearing ``beta`` and the subtended angle ``alpha``, corrupted by me
 interrupted by out-of-frame events (``s = 0`` in Eq. 33). It never gives range or size.
 
 The frame's rules (Eq. 14, sensor range, field of view, occlusion, measurement) are the core's
-(:mod:`vision_avoid_env.core.camera`); drop-out models are in :mod:`vision_avoid_env.dropout`,
+(:mod:`vision_avoid_env.core.camera`), and so are its random numbers and the noise model
+(:mod:`vision_avoid_env.core.noise`); drop-out models are in :mod:`vision_avoid_env.dropout`,
 track slots in :mod:`vision_avoid_env.core.slots`. This module gives them to callers outside the
 env (estimator studies, tests) on arrays: :func:`true_angles`, :func:`apply_noise`; and the noise
 model, :func:`noise_factors`, which turns uniforms into the multiplicative factors ``1 + e``.
 
 Randomness. A camera frame uses ``3 n`` uniform numbers (``n`` obstacles): two noise factors and one
 drop-out number per obstacle (a model that needs no number per frame ignores its row), whatever the
-models and whatever is visible, drawn in blocks of :data:`FRAMES_PER_DRAW` frames
+models and whatever is visible, in blocks of :data:`FRAMES_PER_DRAW` frames
 (:func:`draw_frame_uniforms`), see :mod:`vision_avoid_env.core`.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import ndtri
 
 from .core.camera import angles_of, measure_all
 from .core.layout import (
@@ -32,6 +32,8 @@ from .core.layout import (
     OUT_OF_RANGE,
     VISIBLE,
 )
+from .core.noise import NOISE_CODES, frame_uniforms, noise_factors_into, noise_parameters
+from .core.pcg64 import restore, stream_of
 
 __all__ = [
     "CAMERA_COLUMNS",
@@ -50,12 +52,9 @@ __all__ = [
 ]
 
 GEOMETRIES = tuple(GEOMETRY_CODES)
-NOISE_MODELS = ("none", "uniform", "gaussian")
+NOISE_MODELS = tuple(NOISE_CODES)
 #: Columns of the ``camera`` observation, one row per track slot.
 CAMERA_COLUMNS = ("s", "alpha", "beta", "time_since_seen", "track_age")
-
-#: Half the spacing of ``Generator.random`` outputs: shifts them to the open interval (0, 1).
-_HALF_ULP = 2.0**-54
 
 
 def true_angles(x: float, y: float, psi: float, centres, radii, geometry: str = "paper"):
@@ -94,29 +93,30 @@ def noise_factors(u: np.ndarray, model: str, level: float) -> np.ndarray:
 
     ``"uniform"``: ``1 + level (2 (u + h) - 1)`` (``h`` half the spacing of the uniforms, so the
     factor is symmetric about 1 on an open interval); ``"gaussian"``: ``1 + level ndtri(u + h)``;
-    ``"none"``: ``u`` is left as is (the caller skips the noise). Returns ``u``.
+    ``"none"``: ``u`` is left as is (the caller skips the noise); the core's
+    :func:`~vision_avoid_env.core.noise.noise_factor`. Returns ``u``.
     """
-    if model == "uniform":  # 1 + level (2 (u + h) - 1), in two in-place operations
-        u *= 2.0 * level
-        u += 1.0 - level + 2.0 * level * _HALF_ULP
-    elif model == "gaussian":
-        u += _HALF_ULP
-        ndtri(u, out=u)
-        u *= level
-        u += 1.0
-    elif model != "none":
-        raise ValueError(f"unknown noise model {model!r}; expected one of {NOISE_MODELS}")
+    code, scale, shift = noise_parameters(model, level)
+    flat = np.array(u, dtype=float).reshape(-1)
+    noise_factors_into(flat, code, scale, shift)
+    u[...] = flat.reshape(u.shape)
     return u
 
 
 def draw_frame_uniforms(rng: np.random.Generator, n: int, noise_model: str, level: float):
-    """The random numbers of :data:`FRAMES_PER_DRAW` frames with ``n`` obstacles, shape (K, 3, n).
+    """The random numbers of :data:`FRAMES_PER_DRAW` frames with ``n`` obstacles, shape (K, 3, n),
+    as the env's camera draws them (:func:`~vision_avoid_env.core.noise.frame_uniforms`).
 
     Row 0 and 1 of each frame are the noise factors of alpha and beta (:func:`noise_factors`), row
-    2 the uniforms of the drop-out model. Draws ``3 n K`` numbers from ``rng`` in one call.
+    2 the uniforms of the drop-out model: ``3 n K`` numbers of ``rng``, in the order of
+    ``rng.random((K, 3, n))``.
     """
-    block = rng.random((FRAMES_PER_DRAW, 3, n))
-    noise_factors(block[:, :2], noise_model, level)
+    code, scale, shift = noise_parameters(noise_model, level)
+    block = np.empty((FRAMES_PER_DRAW, 3, n))
+    stream = stream_of(rng)
+    for frame in block:
+        frame_uniforms(stream, n, code, scale, shift, frame)
+    restore(rng, stream)
     return block
 
 

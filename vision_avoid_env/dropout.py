@@ -16,8 +16,9 @@ import math
 
 import numpy as np
 
-from .core.dropout import advance_dropout
+from .core.dropout import advance_dropout, initial_dropout
 from .core.layout import DROPOUT_CODES, LOST, STATE
+from .core.pcg64 import restore, stream_of
 
 DROPOUT_KINDS = tuple(DROPOUT_CODES)
 
@@ -53,9 +54,20 @@ class DropoutModel:
         self.dt = _check_dt(dt)
         self._state = np.zeros((0, 2), dtype=np.int64)
 
+    #: The stationary lost fraction the Markov chains start from (the other models: unused).
+    loss_fraction = 0.0
+
     def initial_state(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """The model's state of ``n`` obstacles at reset (int64; what it draws from ``rng``)."""
-        return np.zeros(n, dtype=np.int64)
+        """The model's state of ``n`` obstacles at reset (int64), drawn from ``rng`` by the core's
+        :func:`~vision_avoid_env.core.dropout.initial_dropout` (periodic: the phases, ``n``
+        integers; Markov: the chains' states, ``n`` uniforms; the others draw nothing)."""
+        state = np.zeros((n, 2), dtype=np.int64)
+        stream = stream_of(rng)
+        initial_dropout(
+            DROPOUT_CODES[self.kind], stream, n, self.frames_per_period, self.loss_fraction, state
+        )
+        restore(rng, stream)
+        return state[:, STATE].copy()
 
     def reset(self, rng: np.random.Generator, n: int) -> None:
         """Start stepping ``n`` obstacles on their own (see :meth:`step`)."""
@@ -108,10 +120,6 @@ class PeriodicDropout(DropoutModel):
         self.frames_per_period = round(period / self.dt)
         self.lost_frames_per_period = round(fraction * self.frames_per_period)
 
-    def initial_state(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """The phase ``k_i`` of each obstacle (``n`` integers from ``rng``)."""
-        return rng.integers(0, self.frames_per_period, size=n).astype(np.int64)
-
 
 class BernoulliDropout(DropoutModel):
     """Target lost independently with probability ``p`` in every frame."""
@@ -151,10 +159,6 @@ class MarkovDropout(DropoutModel):
                 f"loss_fraction {loss_fraction} with mean_burst {mean_burst} s needs "
                 f"p_lose = {self.p_lose:.3g} > 1; lower loss_fraction or raise mean_burst"
             )
-
-    def initial_state(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """Each chain's state drawn from the stationary distribution (``n`` uniforms)."""
-        return (rng.random(n) < self.loss_fraction).astype(np.int64)
 
 
 _DROPOUTS = {

@@ -158,6 +158,8 @@ class VisionAvoidEnv(gym.Env):
         self._sim = EpisodeBatch(cfg, 1)
         self._action = np.zeros((1, 2))
         self._first = np.zeros(1, dtype=np.int64)
+        #: Whether ``np_random`` holds the episode's stream (it was handed out) or the core does.
+        self._lent = True
         self.scenario: Scenario | None = None
         self._obstacles = None
         self._n_obstacles = 0
@@ -173,9 +175,12 @@ class VisionAvoidEnv(gym.Env):
         if options and "state" in options:
             return self._continue(options, seed)
         super().reset(seed=seed)
-        self.scenario, start = episode_start(dict(options or {}), self.config, self.np_random)
         sim = self._sim
-        sim.load(0, self.np_random, self.scenario, start)
+        if seed is not None or self._lent:  # the episode goes on from the generator's state
+            sim.take(0, super().np_random)
+            self._lent = False
+        self.scenario, start = episode_start(dict(options or {}), self.config, sim.stream(0))
+        sim.load(0, self.scenario, start)
         sim.first_frames(self._first)
         centres, radii = _read_only(self.scenario.centres), _read_only(self.scenario.radii)
         danger = _read_only(radii + self.config.task.safety_distance)
@@ -220,6 +225,9 @@ class VisionAvoidEnv(gym.Env):
         a = self._action
         a[0] = _action_values(action)
         sim = self._sim
+        if self._lent:  # the generator was handed out (np_random): the episode goes on from it
+            sim.take(0, self._np_random)
+            self._lent = False
         sim.step(a)
         pose, outcome, flags = sim.pose[0].tolist(), sim.outcome[0].tolist(), sim.flags[0].tolist()
         if self.render_mode is not None:
@@ -231,6 +239,22 @@ class VisionAvoidEnv(gym.Env):
         if terminated or truncated:
             self._reset_needed = _ENDED
         return self._observation(), outcome[L.REWARD], terminated, truncated, info
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The episode's generator (scenarios, camera noise, drop-outs): its state is the
+        episode's stream, which the core keeps while the env steps; drawing from it moves the
+        episode's numbers, as it would if the env drew through it."""
+        rng = super().np_random
+        if not self._lent:
+            self._sim.give(0, rng)
+            self._lent = True
+        return rng
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        self._np_random, self._np_random_seed = value, -1
+        self._lent = True
 
     @property
     def pose(self) -> tuple[float, float, float]:

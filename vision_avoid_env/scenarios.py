@@ -149,34 +149,42 @@ def procedural_scenario(
     attempts, or at once when the paths grow so long that their tables pass
     ``_MAX_TABLE_POINTS`` (a refusal never changes a draw that succeeds).
     """
-    gp = _parameters(cfg, task, robot_radius)
     stream = stream_of(rng)
-    refused = dict.fromkeys(_REFUSAL_HINTS, 0)  # attempts refused, by reason
-    points = 0  # path table points tabulated
     try:
-        for _ in range(_MAX_ATTEMPTS):
-            outcome, radii, oversize, r_d, s_obs, table, step, kappa = G.draw_attempt(stream, gp)
-            if outcome == G.CUSP:
-                raise ValueError(_CUSP)
-            points += table.shape[1]
-            if points > _MAX_TABLE_POINTS:
-                raise ConfigError(
-                    f"the procedural paths are too long to draw (about {table.shape[1] * step:.0f} m "
-                    "each): lower scenario.n_obstacles_max, scenario.radius_max, scenario.gap, "
-                    "scenario.lead_in or scenario.lead_out"
-                )
-            if outcome == G.CURVED:
-                refused["curvature"] += 1
-                continue
-            x, y, psi = table[0], table[1], headings(table[2], table[3])
-            fault, centres = G.place_obstacles(stream, x, y, psi, step, r_d, s_obs, gp)
-            if fault == G.LAYOUT_OK:
-                path = Path(x, y, psi, kappa, ds=step)
-                oversize = tuple(np.flatnonzero(oversize))
-                return Scenario(path, centres, radii, name="procedural", oversize=oversize)
-            refused[_LAYOUT_FAULTS[fault]] += 1
+        return draw_procedural(stream, cfg, task, robot_radius)
     finally:
         restore(rng, stream)
+
+
+def draw_procedural(
+    stream: np.ndarray, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
+) -> Scenario:
+    """:func:`procedural_scenario` drawing from a PCG64 stream array
+    (:mod:`~vision_avoid_env.core.pcg64`), which it moves on."""
+    gp = _parameters(cfg, task, robot_radius)
+    refused = dict.fromkeys(_REFUSAL_HINTS, 0)  # attempts refused, by reason
+    points = 0  # path table points tabulated
+    for _ in range(_MAX_ATTEMPTS):
+        outcome, radii, oversize, r_d, s_obs, table, step, kappa = G.draw_attempt(stream, gp)
+        if outcome == G.CUSP:
+            raise ValueError(_CUSP)
+        points += table.shape[1]
+        if points > _MAX_TABLE_POINTS:
+            raise ConfigError(
+                f"the procedural paths are too long to draw (about {table.shape[1] * step:.0f} m "
+                "each): lower scenario.n_obstacles_max, scenario.radius_max, scenario.gap, "
+                "scenario.lead_in or scenario.lead_out"
+            )
+        if outcome == G.CURVED:
+            refused["curvature"] += 1
+            continue
+        x, y, psi = table[0], table[1], headings(table[2], table[3])
+        fault, centres = G.place_obstacles(stream, x, y, psi, step, r_d, s_obs, gp)
+        if fault == G.LAYOUT_OK:
+            path = Path(x, y, psi, kappa, ds=step)
+            oversize = tuple(np.flatnonzero(oversize))
+            return Scenario(path, centres, radii, name="procedural", oversize=oversize)
+        refused[_LAYOUT_FAULTS[fault]] += 1
     reason = max(refused, key=refused.get)
     raise ConfigError(
         f"the procedural generator drew no valid scenario in {_MAX_ATTEMPTS} attempts "
@@ -222,13 +230,14 @@ def _parameters(cfg: ScenarioConfig, task: TaskConfig, robot_radius: float) -> n
 RESET_OPTIONS = ("scenario", "start_pose")
 
 
-def episode_start(options: Mapping, cfg: EnvConfig, rng: np.random.Generator):
+def episode_start(options: Mapping, cfg: EnvConfig, stream: np.ndarray):
     """The scenario and start pose of a reset with ``options`` (see the env's Starting State).
 
     Returns ``(scenario, start_pose)``: the scenario of ``options["scenario"]`` (validated), else
-    the config's (the paper's, or one drawn from ``rng``); ``start_pose`` ``(x, y, psi)`` floats or
-    None for the path start. Bad options raise a one-line ValueError, and so does a start where
-    the episode would end at once (:meth:`Scenario.check_start`).
+    the config's (the paper's, or one drawn from the episode's PCG64 ``stream`` array);
+    ``start_pose`` ``(x, y, psi)`` floats or None for the path start. Bad options raise a
+    one-line ValueError, and so does a start where the episode would end at once
+    (:meth:`Scenario.check_start`).
     """
     unknown = set(options) - set(RESET_OPTIONS)
     if unknown:
@@ -238,7 +247,7 @@ def episode_start(options: Mapping, cfg: EnvConfig, rng: np.random.Generator):
         if cfg.scenario.kind == "paper":
             scenario = paper_scenario(cfg.task.l_max)
         else:
-            scenario = procedural_scenario(rng, cfg.scenario, cfg.task, cfg.robot.radius)
+            scenario = draw_procedural(stream, cfg.scenario, cfg.task, cfg.robot.radius)
     else:
         scenario = _scenario_of(spec, cfg.task.l_max)
         scenario.validate(cfg.robot.radius, cfg.task.goal_tolerance)

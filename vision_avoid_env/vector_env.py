@@ -155,6 +155,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self._n_ended = 0  # sub-envs that ended on the last step (NEXT_STEP resets them next)
         self._has_reset = False
         self._seeds: list[int | None] = [None] * n  # each sub-env's generator's seed
+        self._generators: list[np.random.Generator | None] = [None] * n
+        self._lent = False  # whether the generators were handed out (np_random) since
         self._renderers: list = [None] * self.render_envs
         self._trails: list[list[tuple[float, float]]] = [[] for _ in range(self.render_envs)]
         #: Episodes loaded since construction (resets and autoresets), and the seconds they took.
@@ -226,8 +228,21 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
     @property
     def np_random(self) -> tuple[np.random.Generator | None, ...]:
         """Each sub-env's generator (scenarios, camera noise, drop-outs); None before its first
-        reset."""
-        return tuple(self._sim.rngs)
+        reset. Their states are the episodes' streams, which the core keeps while the env steps
+        (as the single env's ``np_random``)."""
+        if not self._lent:
+            for i, rng in enumerate(self._generators):
+                if rng is not None:
+                    self._sim.give(i, rng)
+            self._lent = True
+        return tuple(self._generators)
+
+    def _take_back(self) -> None:
+        """After :attr:`np_random` was handed out, the episodes go on from the generators."""
+        for i, rng in enumerate(self._generators):
+            if rng is not None:
+                self._sim.take(i, rng)
+        self._lent = False
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """The frames of the first ``render_envs`` sub-envs, (H, W, 3) uint8 each (a tuple, as
@@ -286,9 +301,12 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         if not self._has_reset and not mask.all():
             raise ValueError("the first reset must reset every sub-env (no reset_mask)")
         episodes = np.flatnonzero(mask)
+        if self._lent:
+            self._take_back()
         for i in episodes:
-            if seeds[i] is not None or self._sim.rngs[i] is None:
-                self._sim.rngs[i], self._seeds[i] = seeding.np_random(seeds[i])
+            if seeds[i] is not None or self._generators[i] is None:
+                self._generators[i], self._seeds[i] = seeding.np_random(seeds[i])
+                self._sim.take(i, self._generators[i])
         self._start(episodes, options)
         self._autoreset[mask] = False
         self._n_ended = int(np.count_nonzero(self._autoreset))
@@ -318,6 +336,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
                 f"{a.shape} of dtype {a.dtype}"
             )
         a = a.astype(float, copy=False)
+        if self._lent:
+            self._take_back()
         sim = self._sim
         next_step = self.autoreset_mode is AutoresetMode.NEXT_STEP
         resetting = np.flatnonzero(self._autoreset) if next_step and self._n_ended else ()
@@ -370,8 +390,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         t0 = time.perf_counter()
         sim = self._sim
         for i in episodes:
-            scenario, start = episode_start(options, self.config, sim.rngs[i])
-            sim.load(int(i), sim.rngs[i], scenario, start)
+            scenario, start = episode_start(options, self.config, sim.stream(i))
+            sim.load(int(i), scenario, start)
             self._scenarios[i] = scenario
         sim.first_frames(episodes.astype(np.int64))
         for i in episodes[episodes < self.render_envs]:  # their trails start again

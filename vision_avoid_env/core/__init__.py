@@ -41,17 +41,23 @@ is the core with N = 1 plus the Gymnasium ``Env`` API,
 :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv` the core with N plus the ``VectorEnv``
 API.
 
-Random streams. Every episode owns a ``numpy.random.Generator`` (the single env's ``np_random``,
-seeded by ``reset(seed=s)``; the vector env's sub-env ``i`` is seeded ``s + i``). At reset the
-episode draws, in this order, its procedural scenario (when the config generates one; the
-generator's kernels draw from the generator's PCG64 state handed to them as an array,
-:mod:`~vision_avoid_env.core.pcg64`, exactly as NumPy would), the
-drop-out model's initial state (periodic phases: ``n`` integers; Markov states: ``n`` uniforms)
-and a block of camera numbers: :data:`~vision_avoid_env.core.layout.FRAMES_PER_DRAW` frames of
-``3 n`` uniforms (the two noise factors of each obstacle, already turned into ``1 + e`` by the
-noise model, and its drop-out uniform), whatever is visible and whatever the models. The kernels
-read one frame's row per step; when an episode's block is used up, the next step first draws a
-new block from that episode's generator (in Python, only for those episodes). So an episode's
-numbers depend on its seed alone, and the vector env reproduces single envs seeded ``s, s + 1,
-...`` step for step, autoresets included.
+Random streams. Every episode's numbers come from one PCG64 stream, NumPy's default bit
+generator reproduced bit for bit inside the kernels (:mod:`~vision_avoid_env.core.pcg64`): the
+single env's ``np_random``, seeded by ``reset(seed=s)``; the vector env's sub-env ``i`` is seeded
+``s + i``. The batch holds each episode's stream state as words of a uint64 array
+(``streams``, :mod:`~vision_avoid_env.core.layout`), so kernels draw without a round trip through
+a ``numpy.random.Generator``; the front ends hand a generator's state in at a seeded reset and
+read it back out when ``np_random`` is asked for. At reset the episode draws, in this order, its
+procedural scenario (when the config generates one), the drop-out model's initial state
+(periodic phases: ``n`` integers; Markov states: ``n`` uniforms) and then reserves a block of
+camera numbers: :data:`~vision_avoid_env.core.layout.FRAMES_PER_DRAW` frames of ``3 n``
+uniforms (the two noise factors of each obstacle and its drop-out uniform,
+:mod:`~vision_avoid_env.core.noise`), whatever is visible and whatever the models. Reserving is
+a jump ahead: the camera's row of ``streams`` starts where the generator stands and the
+generator skips the block's ``3 n K`` draws (:func:`~vision_avoid_env.core.pcg64.advance`, in
+``O(log K)``); each frame then draws its row from the camera's stream, and the frame after the
+last of a block reserves the next one. So the numbers are those of ``rng.random((K, 3, n))``
+blocks drawn from the episode's generator, an episode's numbers depend on its seed alone, and
+the vector env reproduces single envs seeded ``s, s + 1, ...`` step for step, autoresets
+included.
 """

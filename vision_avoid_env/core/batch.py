@@ -1,9 +1,11 @@
 """The state of N episodes (:class:`EpisodeBatch`) and the parameters the kernels read.
 
 The batch loads episodes (:meth:`EpisodeBatch.load`: scenario, start pose, the drop-out model's
-initial state and the first block of camera random numbers, drawn from the episode's generator),
+initial state and the start of the camera's random numbers, drawn from the episode's stream),
 takes their first frame (:meth:`EpisodeBatch.first_frames`) and steps them
-(:meth:`EpisodeBatch.step`); the single and the vector env are front ends on it.
+(:meth:`EpisodeBatch.step`); the single and the vector env are front ends on it. Each episode's
+random stream lives in the batch (``streams``); a front end hands a ``numpy.random.Generator``'s
+state in (:meth:`EpisodeBatch.take`) and reads it back out (:meth:`EpisodeBatch.give`).
 """
 
 from __future__ import annotations
@@ -12,12 +14,13 @@ import math
 
 import numpy as np
 
-from ..camera import draw_frame_uniforms
 from ..config import EnvConfig
 from ..dropout import dropout_from_config
 from ..paths import Path
 from . import layout as L
-from .episode import finite_actions, reset_frames, start_episode, step_episodes
+from .episode import reset_frames, start_episode, step_episodes
+from .noise import noise_parameters
+from .pcg64 import N_STREAM, restore, stream_of
 from .slots import TIME_SLACK
 from .tracking import DISTINCT
 from .unicycle import wrap_angle
@@ -71,10 +74,12 @@ def parameters(cfg: EnvConfig) -> tuple[np.ndarray, np.ndarray]:
     pf[L.TIME_CAP] = cam.max_time_since_seen
     pf[L.RELEASE_AFTER] = cam.track_timeout + TIME_SLACK
     pf[L.P_LOSS], pf[L.P_RECOVER], pf[L.P_LOSE] = dropout.p, dropout.p_recover, dropout.p_lose
+    pf[L.LOSS_FRACTION] = dropout.loss_fraction
+    noise, pf[L.NOISE_SCALE], pf[L.NOISE_SHIFT] = noise_parameters(cam.noise.model, cam.noise.level)
     pi = np.zeros(L.N_PI, dtype=np.int64)
     pi[L.GEOMETRY] = L.GEOMETRY_CODES[cam.geometry]
     pi[L.OCCLUSION] = cam.occlusion
-    pi[L.NOISY] = cam.noise.model != "none"
+    pi[L.NOISE] = noise
     pi[L.DROPOUT_KIND] = L.DROPOUT_CODES[dropout.kind]
     pi[L.FRAMES_PER_PERIOD] = dropout.frames_per_period
     pi[L.LOST_FRAMES] = dropout.lost_frames_per_period
@@ -110,13 +115,12 @@ class EpisodeBatch:
         self.outcome = np.zeros((n, L.N_OUTCOME))
         self.flags = np.zeros((n, 4), dtype=bool)
         self.table = np.zeros((n, 2, 3))
+        self.streams = np.zeros((n, 2, N_STREAM), dtype=np.uint64)
         self._arrays = None
         self.n_max = 0
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
-        self.rngs: list[np.random.Generator | None] = [None] * n
         self.paths: list[Path | None] = [None] * n
         self.everyone = np.ones(n, dtype=bool)
-        self._used_up = 0  # episodes whose random block ran out on the last step (a hint)
 
     def _obstacle_arrays(self, n_max: int) -> None:
         """Grow the per-obstacle arrays to ``n_max`` obstacles (keeping their content)."""
@@ -136,7 +140,7 @@ class EpisodeBatch:
         self.dropout_state = grown("dropout_state", (n, n_max, 2), 0, np.int64, 1)
         self.obstacle_slot = grown("obstacle_slot", (n, n_max), -1, np.int64, 1)
         self.truth = grown("truth", (n, 4, n_max), 0.0, float, 2)
-        self.block = grown("block", (n, L.FRAMES_PER_DRAW, 3, n_max), 0.0, float, 3)
+        self.u = np.zeros((3, n_max))  # a frame's random numbers (scratch)
         self.n_max = n_max
         self._arrays = None
 
@@ -148,9 +152,22 @@ class EpisodeBatch:
             self._arrays = None
 
     # ------------------------------------------------------------------ episodes
-    def load(self, i: int, rng: np.random.Generator, scenario, start_pose=None) -> None:
+    def take(self, i: int, rng: np.random.Generator) -> None:
+        """Episode ``i``'s stream continues from ``rng``'s state (a PCG64 generator)."""
+        self.streams[i, L.GEN] = stream_of(rng)
+
+    def give(self, i: int, rng: np.random.Generator) -> None:
+        """Set ``rng``'s state to episode ``i``'s stream (what it would draw next)."""
+        restore(rng, self.streams[i, L.GEN])
+
+    def stream(self, i: int) -> np.ndarray:
+        """Episode ``i``'s generator stream (a view: kernels that draw from it move it)."""
+        return self.streams[i, L.GEN]
+
+    def load(self, i: int, scenario, start_pose=None) -> None:
         """Start episode ``i`` on ``scenario`` at rest, from the path start or ``start_pose``
-        ``(x, y, psi)``; draws the drop-out state and the first random block from ``rng``."""
+        ``(x, y, psi)``; draws the drop-out state from the episode's stream and starts its camera
+        numbers."""
         cfg = self.config
         path = scenario.path
         centres = np.asarray(scenario.centres, dtype=float).reshape(-1, 2)
@@ -159,7 +176,7 @@ class EpisodeBatch:
         size = path.x.size
         self._obstacle_arrays(n)
         self._table_width(size)
-        self.rngs[i], self.paths[i] = rng, path
+        self.paths[i] = path
         if start_pose is None:  # from the path start the closest point is s = 0: a local search
             start = (path.x.item(0), path.y.item(0), path.psi.item(0))
             lo, hi = 0, min(size, int(PROJECTION_WINDOW / path.ds) + 2)
@@ -169,19 +186,11 @@ class EpisodeBatch:
         time_limit = cfg.task.time_limit_factor * path.length / cfg.robot.nominal_speed
         if not start_episode(
             i, path.x, path.y, path.psi, path.ds, path.length, centres, radii,
-            np.array(start), lo, hi, time_limit, self.pose, self.counts, self.table,
-            self.obstacles, self.dropout_state, self.obstacle_slot, self.slot_obstacle,
-            self.slot_times, self.truth,
+            np.array(start), lo, hi, time_limit, self.pf, self.pi, self.pose, self.counts,
+            self.table, self.obstacles, self.dropout_state, self.obstacle_slot,
+            self.slot_obstacle, self.slot_times, self.truth, self.streams,
         ):  # fmt: skip
             raise ValueError(DISTINCT)
-        self.dropout_state[i, :n, L.STATE] = self.dropout.initial_state(rng, n)
-        self._draw_block(i)
-
-    def _draw_block(self, i: int) -> None:
-        n = self.counts[i, L.N_OBSTACLES]
-        noise = self.config.camera.noise
-        self.block[i, :, :, :n] = draw_frame_uniforms(self.rngs[i], n, noise.model, noise.level)
-        self.counts[i, L.ROW] = 0
 
     def _kernel_arrays(self) -> tuple:
         if self._arrays is None:  # (rebuilt when an array grows)
@@ -192,8 +201,8 @@ class EpisodeBatch:
         return (
             self.pf, self.pi, self.distances, self.low, self.high, self.pose, self.counts,
             self.obstacles, self.dropout_state, self.obstacle_slot, self.slot_obstacle,
-            self.slot_times, self.table, self.block, self.truth, self.obs, self.outcome,
-            self.flags,
+            self.slot_times, self.table, self.streams, self.truth, self.obs, self.outcome,
+            self.flags, self.u,
         )  # fmt: skip
 
     def first_frames(self, episodes: np.ndarray) -> None:
@@ -202,19 +211,10 @@ class EpisodeBatch:
 
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
         """Step the ``active`` episodes (all by default) with ``actions`` (float64, (N, 2))."""
-        if active is None:
-            active = self.everyone
-        if self._used_up:  # some episode read the last frame of its block: draw the next
-            if not finite_actions(
-                active, actions
-            ):  # (before drawing: a refused step changes nothing)
-                raise ValueError("actions must be finite")
-            for i in np.flatnonzero((self.counts[:, L.ROW] == L.FRAMES_PER_DRAW) & active):
-                self._draw_block(int(i))
-        used_up = step_episodes(active, actions, *self._kernel_arrays())
-        if used_up < 0:
+        if not step_episodes(
+            self.everyone if active is None else active, actions, *self._kernel_arrays()
+        ):
             raise ValueError("actions must be finite")
-        self._used_up = used_up
 
     # ------------------------------------------------------------------ reading
     @property

@@ -12,7 +12,10 @@ not depend on the model:
 * Markov (bursts): a lost target recovers when ``u < p_recover``, a tracked one is lost when
   ``u < p_lose``; the state is ``lost``.
 
-Parameters and initial states are the models' in :mod:`vision_avoid_env.dropout`.
+The initial states at reset (:func:`initial_dropout`) come from the episode's generator: the
+periodic phases ``k_i`` are ``n`` integers on ``{0, ..., P - 1}`` (``Generator.integers``), the
+Markov states ``n`` uniforms below the stationary lost fraction (``Generator.random``); the other
+models draw nothing. Parameters are the models' in :mod:`vision_avoid_env.dropout`.
 """
 
 from __future__ import annotations
@@ -20,6 +23,21 @@ from __future__ import annotations
 from numba import njit
 
 from .layout import LOST, STATE
+from .pcg64 import bounded, next_double
+
+
+@njit(cache=True)
+def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
+    """Draw the first ``n`` obstacles' initial ``state[:, STATE]`` of the model from ``stream``
+    (module docstring); ``state[:, LOST]`` starts False."""
+    for j in range(n):
+        if kind == 1:
+            state[j, STATE] = bounded(stream, 0, frames_per_period)
+        elif kind == 3:
+            state[j, STATE] = next_double(stream) < loss_fraction
+        else:
+            state[j, STATE] = 0
+        state[j, LOST] = 0
 
 
 @njit(cache=True)

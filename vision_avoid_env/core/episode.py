@@ -14,10 +14,11 @@ import math
 from numba import njit
 
 from .camera import measure, true_frame, visibility
-from .dropout import advance_dropout
+from .dropout import advance_dropout, initial_dropout
 from .layout import (
     ALPHA,
     BETA,
+    CAM,
     CLEARANCE,
     COLLISION,
     CORRIDOR,
@@ -29,7 +30,9 @@ from .layout import (
     DROPPED,
     DS,
     DT,
+    FRAMES_PER_DRAW,
     FRAMES_PER_PERIOD,
+    GEN,
     GEOMETRY,
     GOAL_TOL2,
     GOAL_X,
@@ -38,12 +41,15 @@ from .layout import (
     HEADING,
     LAST,
     LENGTH,
+    LOSS_FRACTION,
     LOST,
     LOST_FRAMES,
     MAX_STEPS,
     N_BOUND,
     N_OBSTACLES,
-    NOISY,
+    NOISE,
+    NOISE_SCALE,
+    NOISE_SHIFT,
     NOW,
     OCCLUSION,
     P_LOSE,
@@ -86,6 +92,8 @@ from .layout import (
     Y,
     Z,
 )
+from .noise import frame_uniforms
+from .pcg64 import advance
 from .slots import slot_times, update_slots
 from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
@@ -134,7 +142,7 @@ def camera_frame(
         rows[5 * slot + 3], rows[5 * slot + 4] = since, age
         if obstacle >= 0 and truth[REASON, obstacle] == VISIBLE:
             alpha, beta = truth[ALPHA, obstacle], truth[BETA, obstacle]
-            if pi[NOISY]:
+            if pi[NOISE]:
                 alpha, beta = measure(alpha, beta, u[0, obstacle], u[1, obstacle])
             rows[5 * slot], rows[5 * slot + 1], rows[5 * slot + 2] = 1.0, alpha, beta
         else:
@@ -207,18 +215,32 @@ def observe(pose, counts, table, distances, low, high, obs) -> None:
 
 
 @njit(cache=True)
+def start_block(streams, n) -> None:
+    """Start an episode's next block of camera numbers: the camera stream continues from the
+    generator, which skips the block's ``3 n K`` draws (:mod:`vision_avoid_env.core`)."""
+    streams[CAM, :] = streams[GEN, :]
+    advance(streams[GEN], 3 * n * FRAMES_PER_DRAW)
+
+
+@njit(cache=True)
 def frame_of(
-    i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, block,
-    truth, obs,
+    i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams,
+    truth, obs, u,
 ):  # fmt: skip
-    """Episode ``i``'s camera frame from its block's next row; returns the clearance (m)."""
+    """Episode ``i``'s camera frame with the next numbers of its camera stream (``u`` (3, n_max)
+    scratch); returns the clearance (m)."""
+    n = counts[i, N_OBSTACLES]
     row = counts[i, ROW]
+    if row == FRAMES_PER_DRAW:
+        start_block(streams[i], n)
+        row = 0
     counts[i, ROW] = row + 1
+    frame_uniforms(streams[i, CAM], n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
     camera_frame(
         pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
-        times[i], block[i, row], pf, pi, truth[i], obs[i],
+        times[i], u, pf, pi, truth[i], obs[i],
     )  # fmt: skip
-    return clearance_of(obstacles[i], truth[i], counts[i, N_OBSTACLES])
+    return clearance_of(obstacles[i], truth[i], n)
 
 
 @njit(cache=True)
@@ -233,14 +255,12 @@ def finite_actions(active, actions) -> bool:
 @njit(cache=True)
 def step_episodes(
     active, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, block, truth, obs, outcome, flags,
-):  # fmt: skip
-    """Step every episode with ``active[i]``: move, track, frame, judge, observe. Returns the
-    number of episodes whose block of random numbers is used up (drawn again before their next
-    step), or -1, changing nothing, when an active episode's action is not finite."""
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
+) -> bool:  # fmt: skip
+    """Step every episode with ``active[i]``: move, track, frame, judge, observe. False, changing
+    nothing (drawing nothing), when an active episode's action is not finite."""
     if not finite_actions(active, actions):
-        return -1
-    used_up = 0
+        return False
     for i in range(pose.shape[0]):
         if not active[i]:
             continue
@@ -251,26 +271,24 @@ def step_episodes(
         p[S], p[CROSS], p[HEADING] = track(table[i], counts[i, LAST], p[DS], p[X], p[Y], s_old)
         clearance = frame_of(
             i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
-            block, truth, obs,
+            streams, truth, obs, u,
         )  # fmt: skip
         judge(p, counts[i, STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
         observe(p, counts[i], table[i], distances, low, high, obs[i])
-        if counts[i, ROW] == block.shape[1]:
-            used_up += 1
-    return used_up
+    return True
 
 
 @njit(cache=True)
 def reset_frames(
     episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, block, truth, obs, outcome, flags,
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
 ):  # fmt: skip
     """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
     clearance and cost, zero rewards, the observation."""
     for i in episodes:
         clearance = frame_of(
             i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
-            block, truth, obs,
+            streams, truth, obs, u,
         )  # fmt: skip
         outcome[i, :] = 0.0
         outcome[i, CLEARANCE] = clearance
@@ -304,14 +322,15 @@ def gather_outcomes(pose, outcome, flags, values, ends) -> int:
 
 @njit(cache=True)
 def start_episode(
-    i, x, y, psi, ds, length, centres, radii, start, lo, hi, time_limit, pose, counts, table,
-    obstacles, dropout, obstacle_slot, slot_obstacle, times, truth,
+    i, x, y, psi, ds, length, centres, radii, start, lo, hi, time_limit, pf, pi, pose, counts,
+    table, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
 ) -> bool:  # fmt: skip
     """Load episode ``i`` at rest on a path (samples ``x, y, psi`` of spacing ``ds``) with
     obstacles ``centres`` (n, 2) and ``radii``, from ``start`` ``(x, y, psi)``: its projection on
-    the path (samples ``lo:hi`` searched), clocks, slots, drop-out and truth zeroed. False,
-    changing nothing but the table's rows, when the path cannot be tracked (two consecutive
-    points coincide). The drop-out states and the random block are the caller's (they draw)."""
+    the path (samples ``lo:hi`` searched), clocks, slots and truth zeroed; then it draws, from
+    its generator, the drop-out model's initial states and starts its first block of camera
+    numbers. False, changing nothing but the table's rows (drawing nothing), when the path
+    cannot be tracked (two consecutive points coincide)."""
     if not write_table(x, y, psi, table[i]):
         return False
     size, n = x.shape[0], radii.shape[0]
@@ -329,6 +348,10 @@ def start_episode(
         obstacles[i, j, CX], obstacles[i, j, CY] = centres[j, 0], centres[j, 1]
         obstacles[i, j, RADIUS] = radii[j]
     dropout[i] = 0
+    initial_dropout(
+        pi[DROPOUT_KIND], streams[i, GEN], n, pi[FRAMES_PER_PERIOD], pf[LOSS_FRACTION], dropout[i]
+    )
+    start_block(streams[i], n)
     obstacle_slot[i] = -1
     slot_obstacle[i] = -1
     times[i] = 0.0

@@ -36,9 +36,9 @@ indices (module-level integers, which numba compiles as constants).
    * - ``table``
      - float64 (N, width, 3)
      - path samples: ``TX``, ``TY`` (m), ``TPSI`` (rad)
-   * - ``block``
-     - float64 (N, K, 3, n_max)
-     - camera random numbers (:mod:`vision_avoid_env.core`)
+   * - ``streams``
+     - uint64 (N, 2, :data:`~vision_avoid_env.core.pcg64.N_STREAM`)
+     - PCG64 states: ``GEN`` the episode's generator, ``CAM`` the camera's place in its block
    * - ``outcome``
      - float64 (N, :data:`N_OUTCOME`)
      - reward, its terms, clearance, cost of the last step
@@ -46,7 +46,8 @@ indices (module-level integers, which numba compiles as constants).
      - bool (N, 4)
      - ``TERMINATED``, ``TRUNCATED``, ``SUCCESS``, ``COLLISION`` of the last step
 
-``K`` is :data:`FRAMES_PER_DRAW`; path tables are padded to the longest path loaded so far.
+Path tables are padded to the longest path loaded so far; the random streams are described in
+:mod:`vision_avoid_env.core`.
 
 Parameters of the configuration travel as two small vectors, ``pf`` (float64, :data:`N_PF`) and
 ``pi`` (int64, :data:`N_PI`), built once by :func:`vision_avoid_env.core.batch.parameters`.
@@ -72,6 +73,8 @@ TX, TY, TPSI = range(3)
 REWARD, R_PROGRESS, R_CROSS_TRACK, R_DANGER, R_COLLISION, R_SUCCESS, CLEARANCE, COST = range(8)
 N_OUTCOME = 8
 REWARD_TERMS = ("progress", "cross_track", "danger", "collision", "success")
+# streams rows: the episode's generator, the camera's block
+GEN, CAM = range(2)
 # flags
 TERMINATED, TRUNCATED, SUCCESS, COLLISION = range(4)
 
@@ -97,10 +100,13 @@ TERMINATED, TRUNCATED, SUCCESS, COLLISION = range(4)
     P_LOSS,
     P_RECOVER,
     P_LOSE,
-) = range(20)
-N_PF = 20
+    LOSS_FRACTION,
+    NOISE_SCALE,
+    NOISE_SHIFT,
+) = range(23)
+N_PF = 23
 # pi: integer parameters
-GEOMETRY, OCCLUSION, NOISY, DROPOUT_KIND, FRAMES_PER_PERIOD, LOST_FRAMES, N_SLOTS, MAX_STEPS = (
+GEOMETRY, OCCLUSION, NOISE, DROPOUT_KIND, FRAMES_PER_PERIOD, LOST_FRAMES, N_SLOTS, MAX_STEPS = (
     range(8)
 )
 N_PI = 8
@@ -117,5 +123,5 @@ OCCLUDED = 3
 #: Naturally visible but lost by the image processing (drop-out model, ``s = 0`` in Eq. 33).
 DROPPED = 4
 
-#: Frames of random numbers a block holds (see :mod:`vision_avoid_env.core`).
+#: Frames of camera random numbers a block holds (see :mod:`vision_avoid_env.core`).
 FRAMES_PER_DRAW = 256

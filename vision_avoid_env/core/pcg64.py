@@ -67,28 +67,69 @@ def restore(rng: np.random.Generator, stream: np.ndarray) -> None:
     }
 
 
+#: The multiplier's limbs as scalars (numba compiles module-level scalars as constants).
+_MUL0, _MUL1, _MUL2, _MUL3 = (np.uint64(v) for v in _MULTIPLIER)
+_ONE = np.uint64(1)
+
+
+@njit(cache=True)
+def mul_add(a0, a1, a2, a3, b0, b1, b2, b3, c0, c1, c2, c3):
+    """``a b + c`` modulo ``2^128`` on 32-bit limbs (least significant first), as four limbs.
+
+    Every partial product of two limbs is below ``2^64`` and every column sum below ``2^40``,
+    so nothing overflows 64 bits (also as plain Python on NumPy scalars)."""
+    p00, p01, p10 = a0 * b0, a0 * b1, a1 * b0
+    p02, p11, p20 = a0 * b2, a1 * b1, a2 * b0
+    col0 = (p00 & _M32) + c0
+    col1 = (p00 >> _S32) + (p01 & _M32) + (p10 & _M32) + c1 + (col0 >> _S32)
+    col2 = (
+        (p01 >> _S32) + (p10 >> _S32) + (p02 & _M32) + (p11 & _M32) + (p20 & _M32) + c2
+        + (col1 >> _S32)
+    )  # fmt: skip
+    col3 = (
+        (p02 >> _S32) + (p11 >> _S32) + (p20 >> _S32) + ((a0 * b3) & _M32) + ((a1 * b2) & _M32)
+        + ((a2 * b1) & _M32) + ((a3 * b0) & _M32) + c3 + (col2 >> _S32)
+    )  # fmt: skip
+    return col0 & _M32, col1 & _M32, col2 & _M32, col3 & _M32
+
+
 @njit(cache=True)
 def next_raw(stream) -> np.uint64:
     """Step the state (``s * M + inc`` modulo ``2^128``) and return the 64-bit output."""
-    cols = np.zeros(4, dtype=np.uint64)
-    for i in range(4):
-        for j in range(4 - i):
-            p = stream[i] * _MULTIPLIER[j]  # < 2^64: 32-bit limbs
-            cols[i + j] += p & _M32
-            if i + j < 3:
-                cols[i + j + 1] += p >> _S32
-    carry = np.uint64(0)
-    for k in range(4):
-        v = cols[k] + stream[4 + k] + carry
-        stream[k] = v & _M32
-        carry = v >> _S32
-    hi = (stream[3] << _S32) | stream[2]
-    lo = (stream[1] << _S32) | stream[0]
-    x = hi ^ lo
-    rot = stream[3] >> np.uint64(26)  # the state's top six bits
+    s0, s1, s2, s3 = mul_add(
+        stream[0], stream[1], stream[2], stream[3], _MUL0, _MUL1, _MUL2, _MUL3,
+        stream[4], stream[5], stream[6], stream[7],
+    )  # fmt: skip
+    stream[0], stream[1], stream[2], stream[3] = s0, s1, s2, s3
+    x = ((s3 << _S32) | s2) ^ ((s1 << _S32) | s0)
+    rot = s3 >> np.uint64(26)  # the state's top six bits
     if rot == np.uint64(0):
         return x
     return (x >> rot) | ((x << (np.uint64(64) - rot)) & np.uint64(0xFFFFFFFFFFFFFFFF))
+
+
+@njit(cache=True)
+def advance(stream, delta: int) -> None:
+    """Move the state ``delta >= 0`` steps on in ``O(log delta)``: where ``delta`` draws of
+    ``Generator.random`` leave it (the LCG's ``delta``-fold map ``s -> A s + C``, by squaring:
+    Brown's jump-ahead). The buffered 32-bit half is kept, as those draws keep it
+    (``PCG64.advance`` would clear it)."""
+    zero = np.uint64(0)
+    a0, a1, a2, a3 = _ONE, zero, zero, zero  # A
+    c0, c1, c2, c3 = zero, zero, zero, zero  # C
+    m0, m1, m2, m3 = _MUL0, _MUL1, _MUL2, _MUL3  # the map of 2^k steps: s -> m s + p
+    p0, p1, p2, p3 = stream[4], stream[5], stream[6], stream[7]
+    while delta > 0:
+        if delta & 1:
+            a0, a1, a2, a3 = mul_add(a0, a1, a2, a3, m0, m1, m2, m3, zero, zero, zero, zero)
+            c0, c1, c2, c3 = mul_add(c0, c1, c2, c3, m0, m1, m2, m3, p0, p1, p2, p3)
+        p0, p1, p2, p3 = mul_add(m0, m1, m2, m3, p0, p1, p2, p3, p0, p1, p2, p3)
+        m0, m1, m2, m3 = mul_add(m0, m1, m2, m3, m0, m1, m2, m3, zero, zero, zero, zero)
+        delta >>= 1
+    s = mul_add(
+        a0, a1, a2, a3, stream[0], stream[1], stream[2], stream[3], c0, c1, c2, c3
+    )  # fmt: skip
+    stream[0], stream[1], stream[2], stream[3] = s
 
 
 @njit(cache=True)
