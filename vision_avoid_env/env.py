@@ -14,7 +14,7 @@ from .camera import CAMERA_COLUMNS
 from .config import EnvConfig, make_config
 from .core import layout as L
 from .core.batch import EpisodeBatch, observation_bounds
-from .scenarios import Scenario, episode_start
+from .scenarios import Scenario
 
 __all__ = ["CAMERA_COLUMNS", "EGO_COLUMNS", "PrivilegedInfo", "VisionAvoidEnv", "observation_space"]
 
@@ -179,9 +179,7 @@ class VisionAvoidEnv(gym.Env):
         if seed is not None or self._lent:  # the episode goes on from the generator's state
             sim.take(0, super().np_random)
             self._lent = False
-        self.scenario, start = episode_start(dict(options or {}), self.config, sim.stream(0))
-        sim.load(0, self.scenario, start)
-        sim.first_frames(self._first)
+        self.scenario = sim.start(self._first, dict(options or {}))[0]
         centres, radii = _read_only(self.scenario.centres), _read_only(self.scenario.radii)
         danger = _read_only(radii + self.config.task.safety_distance)
         self._obstacles = {

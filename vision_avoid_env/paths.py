@@ -17,7 +17,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .core.quintic import chain_rows, chain_table, curvature, segment_coefficients
+from .core.quintic import chain_rows, chain_table, curvature, headings, segment_coefficients
 from .core.tracking import at, project_window
 
 #: Default arclength spacing of the table (m); interpolation error <= kappa ds^2 / 8.
@@ -88,21 +88,6 @@ _COINCIDE = "consecutive waypoints coincide: a path segment needs a positive len
 _CUSP = "the waypoints give a path with a cusp (zero tangent): move or reorient them"
 
 
-def headings(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-    """Unwrapped headings ``atan2(dy, dx)`` of tangents (rad): NumPy's ``arctan2`` (vectorised;
-    its last bits differ from libm's, which the kernels would use), then :func:`_unwrap`."""
-    return _unwrap(np.arctan2(dy, dx))
-
-
-def _unwrap(angles: np.ndarray) -> np.ndarray:
-    """Continuous angles: each step between neighbours wrapped to (-pi, pi] (``numpy.unwrap``)."""
-    steps = angles[1:] - angles[:-1]
-    if -np.pi < steps.min() and steps.max() < np.pi:  # continuous already (the common case)
-        return angles
-    steps -= 2.0 * np.pi * np.round(steps / (2.0 * np.pi))
-    return np.concatenate((angles[:1], angles[0] + np.cumsum(steps)))
-
-
 def _check_no_cusp(psi: np.ndarray, ds: float) -> None:
     """One-line ValueError if the unwrapped table heading ``psi`` jumps by more than
     :data:`_CUSP_TURN` between neighbours (spacing ``ds``, m): the curve reverses there (a cusp the
@@ -138,6 +123,19 @@ class Path:
         self.x, self.y, self.psi, self.kappa = table
         self.ds = float(ds)
         self.length = (n - 1) * self.ds
+
+    @classmethod
+    def of_samples(cls, samples: np.ndarray, ds: float) -> Path:
+        """The path of the core's samples (4, n), rows ``x, y, psi, kappa`` of spacing ``ds`` (the
+        procedural generator's kernels), kept as they are (made read-only) instead of copied."""
+        if not np.isfinite(samples).all():
+            raise ValueError("a path table must be finite")
+        samples.setflags(write=False)
+        path = cls.__new__(cls)
+        path.x, path.y, path.psi, path.kappa = samples
+        path.ds = float(ds)
+        path.length = (samples.shape[1] - 1) * path.ds
+        return path
 
     def __eq__(self, other) -> bool:
         """Equal when the defining tables are: the same spacing ``ds`` and the same samples of

@@ -25,16 +25,16 @@ import numpy as np
 from .config import ConfigError, EnvConfig, ScenarioConfig, TaskConfig
 from .core import procedural as G
 from .core.pcg64 import restore, stream_of
-from .paths import _CUSP, DEFAULT_DS, Path, Waypoint, headings
+from .paths import _CUSP, DEFAULT_DS, Path, Waypoint
 
 #: Attempts of the procedural generator before it gives up on a configuration.
-_MAX_ATTEMPTS = 200
+MAX_ATTEMPTS = 200
 #: Procedural paths stay gentler than this curvature (1/m), so the prescribed path itself is easy.
 _MAX_CURVATURE = 0.4
 #: Most path table points the procedural generator tabulates for one scenario, over all its attempts:
 #: 80 km of path. It binds only where paths are kilometres long (200 attempts at 400 m stay below
 #: it), so that such settings fail in a second or two rather than after minutes.
-_MAX_TABLE_POINTS = 4_000_000
+MAX_TABLE_POINTS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -145,9 +145,9 @@ def procedural_scenario(
     invariants it guarantees and :mod:`~vision_avoid_env.core.procedural` for the draws).
 
     Settings under which no scenario can be drawn give a one-line :class:`ConfigError` naming the
-    rule the attempts broke most and the settings that relax it: after ``_MAX_ATTEMPTS``
+    rule the attempts broke most and the settings that relax it: after ``MAX_ATTEMPTS``
     attempts, or at once when the paths grow so long that their tables pass
-    ``_MAX_TABLE_POINTS`` (a refusal never changes a draw that succeeds).
+    ``MAX_TABLE_POINTS`` (a refusal never changes a draw that succeeds).
     """
     stream = stream_of(rng)
     try:
@@ -161,34 +161,47 @@ def draw_procedural(
 ) -> Scenario:
     """:func:`procedural_scenario` drawing from a PCG64 stream array
     (:mod:`~vision_avoid_env.core.pcg64`), which it moves on."""
-    gp = _parameters(cfg, task, robot_radius)
-    refused = dict.fromkeys(_REFUSAL_HINTS, 0)  # attempts refused, by reason
-    points = 0  # path table points tabulated
-    for _ in range(_MAX_ATTEMPTS):
-        outcome, radii, oversize, r_d, s_obs, table, step, kappa = G.draw_attempt(stream, gp)
-        if outcome == G.CUSP:
-            raise ValueError(_CUSP)
-        points += table.shape[1]
-        if points > _MAX_TABLE_POINTS:
-            raise ConfigError(
-                f"the procedural paths are too long to draw (about {table.shape[1] * step:.0f} m "
-                "each): lower scenario.n_obstacles_max, scenario.radius_max, scenario.gap, "
-                "scenario.lead_in or scenario.lead_out"
-            )
-        if outcome == G.CURVED:
-            refused["curvature"] += 1
-            continue
-        x, y, psi = table[0], table[1], headings(table[2], table[3])
-        fault, centres = G.place_obstacles(stream, x, y, psi, step, r_d, s_obs, gp)
-        if fault == G.LAYOUT_OK:
-            path = Path(x, y, psi, kappa, ds=step)
-            oversize = tuple(np.flatnonzero(oversize))
-            return Scenario(path, centres, radii, name="procedural", oversize=oversize)
-        refused[_LAYOUT_FAULTS[fault]] += 1
-    reason = max(refused, key=refused.get)
-    raise ConfigError(
-        f"the procedural generator drew no valid scenario in {_MAX_ATTEMPTS} attempts "
-        f"({refused[reason]} with {_REFUSAL_HINTS[reason].format(cfg=cfg, task=task)}"
+    streams = stream.reshape(1, 1, -1)  # a view: the kernel moves the stream
+    drawn = G.draw_scenarios(
+        _FIRST, streams, _parameters(cfg, task, robot_radius), MAX_ATTEMPTS, MAX_TABLE_POINTS
+    )
+    return drawn_scenarios(drawn, cfg, task)[0]
+
+
+_FIRST = np.zeros(1, dtype=np.int64)
+
+
+def drawn_scenarios(drawn: tuple, cfg: ScenarioConfig, task: TaskConfig) -> list[Scenario]:
+    """The scenarios of :func:`~vision_avoid_env.core.procedural.draw_scenarios`' output
+    ``drawn``, their paths views of its flat array; the one-line error (:class:`ConfigError`,
+    or ValueError for a cusp) of the first episode that drew none."""
+    ints, floats, flat, refused = drawn
+    out = []
+    for e, (outcome, size, n, start) in enumerate(ints.tolist()):
+        if outcome != G.SCENARIO:
+            raise _refusal(outcome, floats[e, 1], refused[e], cfg, task)
+        path = Path.of_samples(flat[start : start + 4 * size].reshape(4, size), floats[e, 0])
+        rest = flat[start + 4 * size : start + 4 * size + 4 * n]
+        centres = rest[: 2 * n].reshape(n, 2).copy()
+        oversize = tuple(np.flatnonzero(rest[3 * n :]))
+        out.append(Scenario(path, centres, rest[2 * n : 3 * n].copy(), "procedural", oversize))
+    return out
+
+
+def _refusal(outcome: int, longest: float, refused: np.ndarray, cfg, task) -> Exception:
+    """The error of an episode whose attempts drew no scenario."""
+    if outcome == G.SCENARIO_CUSP:
+        return ValueError(_CUSP)
+    if outcome == G.TOO_LONG:
+        return ConfigError(
+            f"the procedural paths are too long to draw (about {longest:.0f} m "
+            "each): lower scenario.n_obstacles_max, scenario.radius_max, scenario.gap, "
+            "scenario.lead_in or scenario.lead_out"
+        )
+    reason = _REFUSALS[int(np.argmax(refused))]
+    return ConfigError(
+        f"the procedural generator drew no valid scenario in {MAX_ATTEMPTS} attempts "
+        f"({int(refused.max())} with {_REFUSAL_HINTS[reason].format(cfg=cfg, task=task)}"
     )
 
 
@@ -215,8 +228,9 @@ _REFUSAL_HINTS = {
         "raise task.safety_distance ({task.safety_distance:g} m)"
     ),
 }
-#: The reason of each refusal code of :func:`~vision_avoid_env.core.procedural.layout_fault`.
-_LAYOUT_FAULTS = {G.FAULT_GAP: "gap", G.FAULT_ENDS: "ends", G.FAULT_MISS: "miss"}
+#: The reason of each column of the kernels' refusal counts (too curved, then each layout fault
+#: of :func:`~vision_avoid_env.core.procedural.layout_fault`).
+_REFUSALS = ("curvature", "gap", "ends", "miss")
 
 
 @lru_cache(maxsize=16)

@@ -25,7 +25,6 @@ from .core import layout as L
 from .core.batch import EpisodeBatch
 from .core.episode import G_CROSS, G_PROGRESS, G_TIME, gather_outcomes
 from .env import observation_space
-from .scenarios import episode_start
 
 #: Info keys of a step (dict-of-arrays, each with its ``_key`` mask); ``rewards`` holds one array
 #: per reward term.
@@ -389,11 +388,9 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         frame; count them and their time (:attr:`episodes_started`, :attr:`start_seconds`)."""
         t0 = time.perf_counter()
         sim = self._sim
-        for i in episodes:
-            scenario, start = episode_start(options, self.config, sim.stream(i))
-            sim.load(int(i), scenario, start)
+        episodes = episodes.astype(np.int64, copy=False)
+        for i, scenario in zip(episodes.tolist(), sim.start(episodes, options), strict=True):
             self._scenarios[i] = scenario
-        sim.first_frames(episodes.astype(np.int64))
         for i in episodes[episodes < self.render_envs]:  # their trails start again
             self._trails[i] = [tuple(sim.pose[i, [L.X, L.Y]].tolist())]
         self.episodes_started += len(episodes)

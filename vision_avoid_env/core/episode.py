@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .camera import measure, true_frame, visibility
@@ -356,4 +357,38 @@ def start_episode(
     slot_obstacle[i] = -1
     times[i] = 0.0
     truth[i] = 0.0
+    return True
+
+
+#: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
+#: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
+PROJECTION_WINDOW = 5.0
+
+
+@njit(cache=True)
+def load_drawn(
+    episodes, ints, floats, flat, time_factor, speed, pf, pi, pose, counts, table, obstacles,
+    dropout, obstacle_slot, slot_obstacle, times, truth, streams,
+) -> bool:  # fmt: skip
+    """Load each of ``episodes`` at rest at the start of its scenario drawn by
+    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (``ints, floats, flat``), time limit
+    ``time_factor length / speed``, as :func:`start_episode`. False at the first
+    path that cannot be tracked (the earlier episodes are loaded)."""
+    for e in range(episodes.shape[0]):
+        size, n, a = ints[e, 1], ints[e, 2], ints[e, 3]
+        step = floats[e, 0]
+        x, y = flat[a : a + size], flat[a + size : a + 2 * size]
+        psi = flat[a + 2 * size : a + 3 * size]
+        b = a + 4 * size
+        centres = flat[b : b + 2 * n].reshape((n, 2))
+        radii = flat[b + 2 * n : b + 3 * n]
+        length = (size - 1) * step
+        start = np.array([x[0], y[0], psi[0]])
+        hi = min(size, int(PROJECTION_WINDOW / step) + 2)
+        if not start_episode(
+            episodes[e], x, y, psi, step, length, centres, radii, start, 0, hi,
+            time_factor * length / speed, pf, pi, pose, counts, table, obstacles, dropout,
+            obstacle_slot, slot_obstacle, times, truth, streams,
+        ):  # fmt: skip
+            return False
     return True

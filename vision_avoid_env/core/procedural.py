@@ -1,8 +1,8 @@
 """The procedural scenario generator's draws and checks, as kernels on the episode's PCG64 stream.
 
-One attempt of :func:`vision_avoid_env.scenarios.procedural_scenario` is two kernels with NumPy's
-``arctan2`` between them (the path's headings: NumPy's vectorised ``arctan2`` differs from libm's
-in the last bit, and the headings are part of the scenario):
+:func:`draw_scenario` makes attempts until one passes (or gives up, with the reason the attempts
+broke most), each attempt two steps with the path's headings between them
+(:func:`~vision_avoid_env.core.quintic.headings`):
 
 1. :func:`draw_attempt`: the obstacle count ``n``, the true radii ``L_i`` (some drawn oversize,
    above ``L_max``), each danger zone's slack and so the abscissae ``s_i`` the zones are placed
@@ -21,7 +21,9 @@ gives the same scenario bit for bit (the ids stay ``-v0``; ``tests/test_scenario
 recorded scenarios).
 
 Parameters travel in ``gp`` (float64, :data:`N_GP`, built by
-:func:`vision_avoid_env.scenarios.generator_parameters`).
+:func:`vision_avoid_env.scenarios.generator_parameters`). :func:`draw_scenarios` draws the
+scenarios of several episodes in one call, into one flat array (an autoreset costs no Python
+beyond wrapping its result).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from .pcg64 import bounded, next_double, uniform
-from .quintic import chain_rows, chain_table, curvature
+from .quintic import chain_rows, chain_table, curvature, headings
 
 # gp: the generator's parameters
 (
@@ -62,6 +64,11 @@ MAX_OFFSET = 0.8
 DRAWN, CURVED, CUSP = 0, 1, 2
 #: Outcomes of :func:`layout_fault`: the layout passes, or the first rule it breaks.
 LAYOUT_OK, FAULT_GAP, FAULT_ENDS, FAULT_MISS = 0, 1, 2, 3
+#: Outcomes of :func:`draw_scenario`: a scenario, a cusp, paths too long to draw (over the
+#: table points allowed), or no valid attempt in the attempts allowed.
+SCENARIO, SCENARIO_CUSP, TOO_LONG, NO_SCENARIO = 0, 1, 2, 3
+#: Columns of :func:`draw_scenario`'s refusal counts: too curved, then the layout faults.
+REFUSED_CURVED = 0
 
 
 @njit(cache=True)
@@ -212,3 +219,95 @@ def layout_fault(x, y, ds, centres, r_d, s_obs, gp) -> int:
         if not closest < r_d[j]:
             return FAULT_MISS
     return LAYOUT_OK
+
+
+@njit(cache=True)
+def draw_scenario(stream, gp, max_attempts, max_points):
+    """Attempts (:func:`draw_attempt`, :func:`place_obstacles`) until one passes:
+    ``(outcome, samples, step, centres, radii, oversize, refused, longest)``.
+
+    ``samples`` (4, size) holds the path's ``x, y, psi, kappa`` of spacing ``step``; ``refused``
+    (4,) counts the attempts refused, too curved (:data:`REFUSED_CURVED`) and by layout fault;
+    ``longest`` is the last table's length (m, for ``TOO_LONG``). The outcome is ``SCENARIO``,
+    ``SCENARIO_CUSP``, ``TOO_LONG`` (more than ``max_points`` table points over the attempts: it
+    binds only for kilometre-long paths) or ``NO_SCENARIO`` (after ``max_attempts``)."""
+    refused = np.zeros(4, dtype=np.int64)
+    points = 0
+    empty = np.zeros((4, 0))
+    for _ in range(max_attempts):
+        outcome, radii, oversize, r_d, s_obs, table, step, kappa = draw_attempt(stream, gp)
+        if outcome == CUSP:
+            return SCENARIO_CUSP, empty, step, np.zeros((0, 2)), radii, oversize, refused, 0.0
+        points += table.shape[1]
+        if points > max_points:
+            longest = table.shape[1] * step
+            return TOO_LONG, empty, step, np.zeros((0, 2)), radii, oversize, refused, longest
+        if outcome == CURVED:
+            refused[REFUSED_CURVED] += 1
+            continue
+        psi = headings(table[2], table[3])
+        fault, centres = place_obstacles(stream, table[0], table[1], psi, step, r_d, s_obs, gp)
+        if fault == LAYOUT_OK:
+            samples = np.empty((4, table.shape[1]))
+            samples[0], samples[1], samples[2], samples[3] = table[0], table[1], psi, kappa
+            return SCENARIO, samples, step, centres, radii, oversize, refused, 0.0
+        refused[fault] += 1
+    return (
+        NO_SCENARIO,
+        empty,
+        0.0,
+        np.zeros((0, 2)),
+        np.zeros(0),
+        np.zeros(0, np.bool_),
+        refused,
+        0.0,
+    )
+
+
+#: Columns of :func:`draw_scenarios`' per-episode integers.
+D_OUTCOME, D_SIZE, D_N, D_START = range(4)
+
+
+@njit(cache=True)
+def draw_scenarios(episodes, streams, gp, max_attempts, max_points):
+    """:func:`draw_scenario` for each of ``episodes`` from its row of ``streams`` (N, k): ``(ints,
+    floats, flat, refused)``. ``streams`` is (N, k, N_STREAM) with each episode's generator in
+    row 0. ``ints`` (len, 4): outcome, table size, obstacle count and where the episode's numbers
+    start in ``flat``: ``x, y, psi, kappa`` (size each), the centres (n, 2), the radii and the
+    oversize flags (n each, 0 or 1); ``floats`` (len, 2) the table step and ``longest``;
+    ``refused`` (len, 4). Stops after the first episode that draws no scenario (the later ones
+    draw nothing)."""
+    count = episodes.shape[0]
+    ints = np.zeros((count, 4), dtype=np.int64)
+    floats = np.zeros((count, 2))
+    refused = np.zeros((count, 4), dtype=np.int64)
+    drawn = []
+    total = 0
+    for e in range(count):
+        outcome, samples, step, centres, radii, oversize, refused[e], longest = draw_scenario(
+            streams[episodes[e], 0], gp, max_attempts, max_points
+        )
+        size, n = samples.shape[1], radii.shape[0]
+        ints[e, D_OUTCOME], ints[e, D_SIZE], ints[e, D_N], ints[e, D_START] = (
+            outcome,
+            size,
+            n,
+            total,
+        )
+        floats[e, 0], floats[e, 1] = step, longest
+        if outcome != SCENARIO:
+            break
+        parts = np.empty(4 * size + 4 * n)
+        parts[: 4 * size] = samples.ravel()
+        parts[4 * size : 4 * size + 2 * n] = centres.ravel()
+        parts[4 * size + 2 * n : 4 * size + 3 * n] = radii
+        for j in range(n):
+            parts[4 * size + 3 * n + j] = 1.0 if oversize[j] else 0.0
+        drawn.append(parts)
+        total += parts.shape[0]
+    flat = np.empty(total)
+    at = 0
+    for parts in drawn:
+        flat[at : at + parts.shape[0]] = parts
+        at += parts.shape[0]
+    return ints, floats, flat, refused

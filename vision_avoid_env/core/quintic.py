@@ -273,3 +273,28 @@ def curvature(table, out) -> None:
         dx, dy, ddx, ddy = table[2, k], table[3, k], table[4, k], table[5, k]
         speed2 = dx * dx + dy * dy
         out[k] = (dx * ddy - dy * ddx) / (speed2 * math.sqrt(speed2))
+
+
+@njit(cache=True)
+def headings(dx, dy):
+    """Unwrapped headings ``atan2(dy, dx)`` (rad) of a table's tangents: each step between
+    neighbours wrapped to (-pi, pi] as ``numpy.unwrap`` does (the steps' sum from the first
+    heading), the headings as they are when no step leaves (-pi, pi)."""
+    size = dx.shape[0]
+    out = np.empty(size)
+    continuous = True
+    for k in range(size):
+        out[k] = math.atan2(dy[k], dx[k])
+        if k and not (-math.pi < out[k] - out[k - 1] < math.pi):
+            continuous = False
+    if continuous:
+        return out
+    first, total = out[0], 0.0
+    previous = first
+    for k in range(1, size):
+        step = out[k] - previous
+        previous = out[k]
+        step -= 2.0 * math.pi * np.round(step / (2.0 * math.pi))
+        total += step
+        out[k] = first + total
+    return out
