@@ -173,15 +173,16 @@ _FIRST = np.zeros(1, dtype=np.int64)
 
 def drawn_scenarios(drawn: tuple, cfg: ScenarioConfig, task: TaskConfig) -> list[Scenario]:
     """The scenarios of :func:`~vision_avoid_env.core.procedural.draw_scenarios`' output
-    ``drawn``, their paths views of its flat array; the one-line error (:class:`ConfigError`,
-    or ValueError for a cusp) of the first episode that drew none."""
-    ints, floats, flat, refused = drawn
+    ``drawn``, their paths views of its arrays; the one-line error (:class:`ConfigError`, or
+    ValueError for a cusp) of the first episode that drew none."""
+    ints, floats, parts, refused = drawn
     out = []
-    for e, (outcome, size, n, start) in enumerate(ints.tolist()):
+    for e, (outcome, size, n) in enumerate(ints.tolist()):
         if outcome != G.SCENARIO:
             raise _refusal(outcome, floats[e, 1], refused[e], cfg, task)
-        path = Path.of_samples(flat[start : start + 4 * size].reshape(4, size), floats[e, 0])
-        rest = flat[start + 4 * size : start + 4 * size + 4 * n]
+        part = parts[e]
+        path = Path.of_samples(part[: 4 * size].reshape(4, size), floats[e, 0])
+        rest = part[4 * size :]
         centres = rest[: 2 * n].reshape(n, 2).copy()
         oversize = tuple(np.flatnonzero(rest[3 * n :]))
         out.append(Scenario(path, centres, rest[2 * n : 3 * n].copy(), "procedural", oversize))

@@ -32,6 +32,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.typed import List
 
 from .pcg64 import bounded, next_double, uniform
 from .quintic import chain_rows, chain_table, curvature, headings
@@ -265,35 +266,29 @@ def draw_scenario(stream, gp, max_attempts, max_points):
 
 
 #: Columns of :func:`draw_scenarios`' per-episode integers.
-D_OUTCOME, D_SIZE, D_N, D_START = range(4)
+D_OUTCOME, D_SIZE, D_N = range(3)
 
 
 @njit(cache=True)
 def draw_scenarios(episodes, streams, gp, max_attempts, max_points):
-    """:func:`draw_scenario` for each of ``episodes`` from its row of ``streams`` (N, k): ``(ints,
-    floats, flat, refused)``. ``streams`` is (N, k, N_STREAM) with each episode's generator in
-    row 0. ``ints`` (len, 4): outcome, table size, obstacle count and where the episode's numbers
-    start in ``flat``: ``x, y, psi, kappa`` (size each), the centres (n, 2), the radii and the
-    oversize flags (n each, 0 or 1); ``floats`` (len, 2) the table step and ``longest``;
-    ``refused`` (len, 4). Stops after the first episode that draws no scenario (the later ones
-    draw nothing)."""
+    """:func:`draw_scenario` for each of ``episodes`` from its row of ``streams`` (N, k,
+    N_STREAM; each episode's generator in row 0): ``(ints, floats, drawn, refused)``. ``ints``
+    (len, 3): outcome, table size and obstacle count; ``floats`` (len, 2) the table step and
+    ``longest``; ``refused`` (len, 4); ``drawn`` a list with one array per scenario drawn:
+    ``x, y, psi, kappa`` (size each), the centres (n, 2), the radii and the oversize flags (n
+    each, 0 or 1). Stops after the first episode that draws no scenario (the later ones draw
+    nothing)."""
     count = episodes.shape[0]
-    ints = np.zeros((count, 4), dtype=np.int64)
+    ints = np.zeros((count, 3), dtype=np.int64)
     floats = np.zeros((count, 2))
     refused = np.zeros((count, 4), dtype=np.int64)
-    drawn = []
-    total = 0
+    drawn = List()
     for e in range(count):
         outcome, samples, step, centres, radii, oversize, refused[e], longest = draw_scenario(
             streams[episodes[e], 0], gp, max_attempts, max_points
         )
         size, n = samples.shape[1], radii.shape[0]
-        ints[e, D_OUTCOME], ints[e, D_SIZE], ints[e, D_N], ints[e, D_START] = (
-            outcome,
-            size,
-            n,
-            total,
-        )
+        ints[e, D_OUTCOME], ints[e, D_SIZE], ints[e, D_N] = outcome, size, n
         floats[e, 0], floats[e, 1] = step, longest
         if outcome != SCENARIO:
             break
@@ -304,10 +299,4 @@ def draw_scenarios(episodes, streams, gp, max_attempts, max_points):
         for j in range(n):
             parts[4 * size + 3 * n + j] = 1.0 if oversize[j] else 0.0
         drawn.append(parts)
-        total += parts.shape[0]
-    flat = np.empty(total)
-    at = 0
-    for parts in drawn:
-        flat[at : at + parts.shape[0]] = parts
-        at += parts.shape[0]
-    return ints, floats, flat, refused
+    return ints, floats, drawn, refused
