@@ -160,33 +160,17 @@ def draw_procedural(
     stream: np.ndarray, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
 ) -> Scenario:
     """:func:`procedural_scenario` drawing from a PCG64 stream array
-    (:mod:`~vision_avoid_env.core.pcg64`), which it moves on."""
-    streams = stream.reshape(1, 1, -1)  # a view: the kernel moves the stream
-    drawn = G.draw_scenarios(
-        _FIRST, streams, _parameters(cfg, task, robot_radius), MAX_ATTEMPTS, MAX_TABLE_POINTS
+    (:mod:`~vision_avoid_env.core.pcg64`), which it moves on: the attempts are one kernel call
+    (:func:`~vision_avoid_env.core.procedural.draw_scenario`); the path is a view of its
+    samples."""
+    gp = _parameters(cfg, task, robot_radius)
+    outcome, samples, step, centres, radii, oversize, refused, longest = G.draw_scenario(
+        stream, gp, MAX_ATTEMPTS, MAX_TABLE_POINTS
     )
-    return drawn_scenarios(drawn, cfg, task)[0]
-
-
-_FIRST = np.zeros(1, dtype=np.int64)
-
-
-def drawn_scenarios(drawn: tuple, cfg: ScenarioConfig, task: TaskConfig) -> list[Scenario]:
-    """The scenarios of :func:`~vision_avoid_env.core.procedural.draw_scenarios`' output
-    ``drawn``, their paths views of its arrays; the one-line error (:class:`ConfigError`, or
-    ValueError for a cusp) of the first episode that drew none."""
-    ints, floats, parts, refused = drawn
-    out = []
-    for e, (outcome, size, n) in enumerate(ints.tolist()):
-        if outcome != G.SCENARIO:
-            raise _refusal(outcome, floats[e, 1], refused[e], cfg, task)
-        part = parts[e]
-        path = Path.of_samples(part[: 4 * size].reshape(4, size), floats[e, 0])
-        rest = part[4 * size :]
-        centres = rest[: 2 * n].reshape(n, 2).copy()
-        oversize = tuple(np.flatnonzero(rest[3 * n :]))
-        out.append(Scenario(path, centres, rest[2 * n : 3 * n].copy(), "procedural", oversize))
-    return out
+    if outcome != G.SCENARIO:
+        raise _refusal(outcome, longest, refused, cfg, task)
+    path = Path.of_samples(samples, step)
+    return Scenario(path, centres, radii, "procedural", tuple(np.flatnonzero(oversize)))
 
 
 def _refusal(outcome: int, longest: float, refused: np.ndarray, cfg, task) -> Exception:

@@ -17,13 +17,11 @@ import numpy as np
 from ..config import EnvConfig
 from ..dropout import dropout_from_config
 from ..paths import Path
-from ..scenarios import MAX_ATTEMPTS, MAX_TABLE_POINTS, drawn_scenarios, episode_start
-from ..scenarios import generator_parameters as scenario_parameters
+from ..scenarios import episode_start
 from . import layout as L
-from .episode import PROJECTION_WINDOW, load_drawn, reset_frames, start_episode, step_episodes
+from .episode import PROJECTION_WINDOW, reset_frames, start_episode, step_episodes
 from .noise import noise_parameters
 from .pcg64 import N_STREAM, restore, stream_of
-from .procedural import D_N, D_SIZE, draw_scenarios
 from .slots import TIME_SLACK
 from .tracking import DISTINCT
 from .unicycle import wrap_angle
@@ -121,8 +119,6 @@ class EpisodeBatch:
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
         self.paths: list[Path | None] = [None] * n
         self.everyone = np.ones(n, dtype=bool)
-        self.procedural = cfg.scenario.kind == "procedural"
-        self.gp = scenario_parameters(cfg.scenario, cfg.task, cfg.robot.radius)
 
     def _obstacle_arrays(self, n_max: int) -> None:
         """Grow the per-obstacle arrays to ``n_max`` obstacles (keeping their content)."""
@@ -168,34 +164,14 @@ class EpisodeBatch:
 
     def start(self, episodes: np.ndarray, options: dict) -> list:
         """Start new episodes in ``episodes`` (int64 array) and take their first frames; returns
-        their scenarios. Each is that of ``options`` (``scenario``, ``start_pose``; see
-        :func:`~vision_avoid_env.scenarios.episode_start`), else the config's: the paper's, or a
-        procedural one drawn from the episode's stream, all of them by one kernel call."""
-        if self.procedural and not options:
-            return self._start_procedural(episodes)
+        their scenarios. Each is that of ``options`` (``scenario``, ``start_pose``), else the
+        config's: the paper's, or a procedural one drawn from the episode's stream
+        (:func:`~vision_avoid_env.scenarios.episode_start`)."""
         scenarios = []
         for i in episodes.tolist():
             scenario, start = episode_start(options, self.config, self.stream(i))
             self.load(i, scenario, start)
             scenarios.append(scenario)
-        self.first_frames(episodes)
-        return scenarios
-
-    def _start_procedural(self, episodes: np.ndarray) -> list:
-        drawn = draw_scenarios(episodes, self.streams, self.gp, MAX_ATTEMPTS, MAX_TABLE_POINTS)
-        scenarios = drawn_scenarios(drawn, self.config.scenario, self.config.task)
-        ints = drawn[0]
-        self._obstacle_arrays(int(ints[:, D_N].max()))
-        self._table_width(int(ints[:, D_SIZE].max()))
-        cfg = self.config
-        if not load_drawn(
-            episodes, *drawn[:3], cfg.task.time_limit_factor, cfg.robot.nominal_speed, self.pf,
-            self.pi, self.pose, self.counts, self.table, self.obstacles, self.dropout_state,
-            self.obstacle_slot, self.slot_obstacle, self.slot_times, self.truth, self.streams,
-        ):  # fmt: skip
-            raise ValueError(DISTINCT)
-        for i, scenario in zip(episodes.tolist(), scenarios, strict=True):
-            self.paths[i] = scenario.path
         self.first_frames(episodes)
         return scenarios
 

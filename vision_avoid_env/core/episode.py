@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from .camera import measure, true_frame, visibility
@@ -363,31 +362,3 @@ def start_episode(
 #: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
 #: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
 PROJECTION_WINDOW = 5.0
-
-
-@njit(cache=True)
-def load_drawn(
-    episodes, ints, floats, drawn, time_factor, speed, pf, pi, pose, counts, table, obstacles,
-    dropout, obstacle_slot, slot_obstacle, times, truth, streams,
-) -> bool:  # fmt: skip
-    """Load each of ``episodes`` at rest at the start of its scenario drawn by
-    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (``ints, floats, drawn``), time limit
-    ``time_factor length / speed``, as :func:`start_episode`. False at the first
-    path that cannot be tracked (the earlier episodes are loaded)."""
-    for e in range(episodes.shape[0]):
-        size, n = ints[e, 1], ints[e, 2]
-        step, part = floats[e, 0], drawn[e]
-        x, y, psi = part[:size], part[size : 2 * size], part[2 * size : 3 * size]
-        b = 4 * size
-        centres = part[b : b + 2 * n].reshape((n, 2))
-        radii = part[b + 2 * n : b + 3 * n]
-        length = (size - 1) * step
-        start = np.array([x[0], y[0], psi[0]])
-        hi = min(size, int(PROJECTION_WINDOW / step) + 2)
-        if not start_episode(
-            episodes[e], x, y, psi, step, length, centres, radii, start, 0, hi,
-            time_factor * length / speed, pf, pi, pose, counts, table, obstacles, dropout,
-            obstacle_slot, slot_obstacle, times, truth, streams,
-        ):  # fmt: skip
-            return False
-    return True

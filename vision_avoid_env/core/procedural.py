@@ -21,9 +21,7 @@ gives the same scenario bit for bit (the ids stay ``-v0``; ``tests/test_scenario
 recorded scenarios).
 
 Parameters travel in ``gp`` (float64, :data:`N_GP`, built by
-:func:`vision_avoid_env.scenarios.generator_parameters`). :func:`draw_scenarios` draws the
-scenarios of several episodes in one call, into one flat array (an autoreset costs no Python
-beyond wrapping its result).
+:func:`vision_avoid_env.scenarios.generator_parameters`).
 """
 
 from __future__ import annotations
@@ -32,7 +30,6 @@ import math
 
 import numpy as np
 from numba import njit
-from numba.typed import List
 
 from .pcg64 import bounded, next_double, uniform
 from .quintic import chain_rows, chain_table, curvature, headings
@@ -263,40 +260,3 @@ def draw_scenario(stream, gp, max_attempts, max_points):
         refused,
         0.0,
     )
-
-
-#: Columns of :func:`draw_scenarios`' per-episode integers.
-D_OUTCOME, D_SIZE, D_N = range(3)
-
-
-@njit(cache=True)
-def draw_scenarios(episodes, streams, gp, max_attempts, max_points):
-    """:func:`draw_scenario` for each of ``episodes`` from its row of ``streams`` (N, k,
-    N_STREAM; each episode's generator in row 0): ``(ints, floats, drawn, refused)``. ``ints``
-    (len, 3): outcome, table size and obstacle count; ``floats`` (len, 2) the table step and
-    ``longest``; ``refused`` (len, 4); ``drawn`` a list with one array per scenario drawn:
-    ``x, y, psi, kappa`` (size each), the centres (n, 2), the radii and the oversize flags (n
-    each, 0 or 1). Stops after the first episode that draws no scenario (the later ones draw
-    nothing)."""
-    count = episodes.shape[0]
-    ints = np.zeros((count, 3), dtype=np.int64)
-    floats = np.zeros((count, 2))
-    refused = np.zeros((count, 4), dtype=np.int64)
-    drawn = List()
-    for e in range(count):
-        outcome, samples, step, centres, radii, oversize, refused[e], longest = draw_scenario(
-            streams[episodes[e], 0], gp, max_attempts, max_points
-        )
-        size, n = samples.shape[1], radii.shape[0]
-        ints[e, D_OUTCOME], ints[e, D_SIZE], ints[e, D_N] = outcome, size, n
-        floats[e, 0], floats[e, 1] = step, longest
-        if outcome != SCENARIO:
-            break
-        parts = np.empty(4 * size + 4 * n)
-        parts[: 4 * size] = samples.ravel()
-        parts[4 * size : 4 * size + 2 * n] = centres.ravel()
-        parts[4 * size + 2 * n : 4 * size + 3 * n] = radii
-        for j in range(n):
-            parts[4 * size + 3 * n + j] = 1.0 if oversize[j] else 0.0
-        drawn.append(parts)
-    return ints, floats, drawn, refused
