@@ -33,7 +33,7 @@ class PathTable:
         out = np.empty(2 * distances.size)
         p = self.path
         args = (p.x.size - 2, p.ds, p.length, x, y, math.cos(psi), math.sin(psi), s, distances)
-        preview(self.table, *args, out)
+        preview(self.table, *args, out, 0)
         return out
 
 

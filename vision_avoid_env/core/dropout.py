@@ -41,9 +41,11 @@ def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
 
 
 @njit(cache=True)
-def advance_dropout(kind, state, u, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose):
+def advance_dropout(
+    kind, state, u, row, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose
+):
     """Advance the first ``n`` obstacles' model one frame: ``state[:, LOST]`` says which are lost
-    (``state`` int64 (n_max, 2), ``u`` the frame's uniforms)."""
+    (``state`` int64 (n_max, 2), ``u[row]`` the frame's uniforms)."""
     for j in range(n):
         if kind == 0:
             lost = False
@@ -52,8 +54,8 @@ def advance_dropout(kind, state, u, n, frames_per_period, lost_frames, p_loss, p
             lost = phase < lost_frames
             state[j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
         elif kind == 2:
-            lost = u[j] < p_loss
+            lost = u[row, j] < p_loss
         else:
-            lost = u[j] >= p_recover if state[j, STATE] else u[j] < p_lose
+            lost = u[row, j] >= p_recover if state[j, STATE] else u[row, j] < p_lose
             state[j, STATE] = lost
         state[j, LOST] = lost

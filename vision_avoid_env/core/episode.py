@@ -100,10 +100,11 @@ from .unicycle import arc_step, wrap_angle
 
 
 @njit(cache=True)
-def move(pose, action, pf) -> None:
-    """Map the action (clipped to [-1, 1]) onto ``(v, r)`` and integrate Eq. (3) over ``dt``."""
-    a0 = min(max(action[0], -1.0), 1.0)
-    a1 = min(max(action[1], -1.0), 1.0)
+def move(pose, speed, turn, pf) -> None:
+    """Map the action ``(speed, turn)`` (clipped to [-1, 1]) onto ``(v, r)`` and integrate
+    Eq. (3) over ``dt``."""
+    a0 = min(max(speed, -1.0), 1.0)
+    a1 = min(max(turn, -1.0), 1.0)
     pose[V] = v = pf[V_MID] + a0 * pf[V_HALF]
     pose[R] = r = a1 * pf[R_MAX]
     x, y, psi = arc_step(pose[X], pose[Y], pose[PSI], v, r, pf[DT])
@@ -125,7 +126,7 @@ def camera_frame(
     true_frame(x, y, pose[PSI], obstacles, n, pi[GEOMETRY], truth)
     visibility(x, y, obstacles, n, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
     advance_dropout(
-        pi[DROPOUT_KIND], dropout, u[2], n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
+        pi[DROPOUT_KIND], dropout, u, 2, n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
         pf[P_LOSS], pf[P_RECOVER], pf[P_LOSE],
     )  # fmt: skip
     for j in range(n):
@@ -204,7 +205,7 @@ def observe(pose, counts, table, distances, low, high, obs) -> None:
     obs[a + 7] = pose[S] / pose[LENGTH]
     preview(
         table, counts[LAST], pose[DS], pose[LENGTH], pose[X], pose[Y],
-        math.cos(psi), math.sin(psi), pose[S], distances, obs[a + 8 :],
+        math.cos(psi), math.sin(psi), pose[S], distances, obs, a + 8,
     )  # fmt: skip
     for k in range(obs.shape[0]):
         value = obs[k]
@@ -224,23 +225,22 @@ def start_block(streams, n) -> None:
 
 @njit(cache=True)
 def frame_of(
-    i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams,
-    truth, obs, u,
+    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams, truth, obs,
+    u, pf, pi,
 ):  # fmt: skip
-    """Episode ``i``'s camera frame with the next numbers of its camera stream (``u`` (3, n_max)
-    scratch); returns the clearance (m)."""
-    n = counts[i, N_OBSTACLES]
-    row = counts[i, ROW]
-    if row == FRAMES_PER_DRAW:
-        start_block(streams[i], n)
-        row = 0
-    counts[i, ROW] = row + 1
-    frame_uniforms(streams[i, CAM], n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
+    """One episode's camera frame (the arguments are its rows) with the next numbers of its
+    camera stream (``u`` (3, n_max) scratch); returns the clearance (m)."""
+    n = counts[N_OBSTACLES]
+    if counts[ROW] == FRAMES_PER_DRAW:
+        start_block(streams, n)
+        counts[ROW] = 0
+    counts[ROW] += 1
+    frame_uniforms(streams[CAM], n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
     camera_frame(
-        pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
-        times[i], u, pf, pi, truth[i], obs[i],
+        pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth,
+        obs,
     )  # fmt: skip
-    return clearance_of(obstacles[i], truth[i], n)
+    return clearance_of(obstacles, truth, n)
 
 
 @njit(cache=True)
@@ -264,17 +264,17 @@ def step_episodes(
     for i in range(pose.shape[0]):
         if not active[i]:
             continue
-        p = pose[i]
-        s_old = p[S]
-        move(p, actions[i], pf)
-        counts[i, STEPS] += 1
-        p[S], p[CROSS], p[HEADING] = track(table[i], counts[i, LAST], p[DS], p[X], p[Y], s_old)
+        p, c, tb, ob = pose[i], counts[i], table[i], obs[i]  # (each row taken once: a row
+        s_old = p[S]  # view costs two atomic reference counts)
+        move(p, actions[i, 0], actions[i, 1], pf)
+        c[STEPS] += 1
+        p[S], p[CROSS], p[HEADING] = track(tb, c[LAST], p[DS], p[X], p[Y], s_old)
         clearance = frame_of(
-            i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
-            streams, truth, obs, u,
+            p, c, obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i], times[i],
+            streams[i], truth[i], ob, u, pf, pi,
         )  # fmt: skip
-        judge(p, counts[i, STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
-        observe(p, counts[i], table[i], distances, low, high, obs[i])
+        judge(p, c[STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
+        observe(p, c, tb, distances, low, high, ob)
     return True
 
 
@@ -287,8 +287,8 @@ def reset_frames(
     clearance and cost, zero rewards, the observation."""
     for i in episodes:
         clearance = frame_of(
-            i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
-            streams, truth, obs, u,
+            pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
+            times[i], streams[i], truth[i], obs[i], u, pf, pi,
         )  # fmt: skip
         outcome[i, :] = 0.0
         outcome[i, CLEARANCE] = clearance

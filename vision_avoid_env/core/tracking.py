@@ -119,9 +119,9 @@ def track(table, last: int, ds: float, x: float, y: float, s: float):
 
 
 @njit(cache=True)
-def preview(table, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out):
+def preview(table, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out, at):
     """Path points at ``s + distances`` (clipped to the end) in the robot frame, written into
-    ``out`` as ``[x_1, y_1, x_2, y_2, ...]`` (the robot at ``(x, y)`` heading ``psi``)."""
+    ``out[at:]`` as ``[x_1, y_1, x_2, y_2, ...]`` (the robot at ``(x, y)`` heading ``psi``)."""
     for j in range(distances.shape[0]):
         u = s + distances[j]
         if u > length:
@@ -134,5 +134,5 @@ def preview(table, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out):
         ex, ey, _ = segment(table, k)
         px = table[k, TX] + w * ex - x
         py = table[k, TY] + w * ey - y
-        out[2 * j] = cos_psi * px + sin_psi * py
-        out[2 * j + 1] = cos_psi * py - sin_psi * px
+        out[at + 2 * j] = cos_psi * px + sin_psi * py
+        out[at + 2 * j + 1] = cos_psi * py - sin_psi * px
