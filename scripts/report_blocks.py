@@ -214,11 +214,17 @@ def speed_table(bench: dict) -> str:
         "|---|---|---:|---|",
         *(f"| {' | '.join(row)} |" for row in rows),
     ]
+    machine = ""
+    if "load_average" in bench:  # (results from before the bench recorded it have none)
+        machine = (
+            f", load average {bench['load_average']:.1f} at the start and "
+            f"{bench['load_average_end']:.1f} at the end"
+        )
     return (
         f"{SPEED_BEGIN}\n"
         f"From `docs/results/bench_core.json` ({bench['repeats']} repeats, {bench['cpu_count']} "
-        f"cores, numpy {bench['numpy']}, gymnasium {bench['gymnasium']}); ratios are paired "
-        "within rounds.\n\n" + "\n".join(lines) + f"\n{SPEED_END}"
+        f"cores{machine}, numpy {bench['numpy']}, gymnasium {bench['gymnasium']}); ratios are "
+        "paired within rounds.\n\n" + "\n".join(lines) + f"\n{SPEED_END}"
     )
 
 

@@ -151,6 +151,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self.paths = self._sim.paths
         self._scenarios: list = [None] * n
         self._autoreset = np.zeros(n, dtype=bool)
+        self._everyone = np.ones(n, dtype=bool)  # (copied for each step's masks)
         self._n_ended = 0  # sub-envs that ended on the last step (NEXT_STEP resets them next)
         self._has_reset = False
         self._seeds: list[int | None] = [None] * n  # each sub-env's generator's seed
@@ -418,24 +419,22 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         n = self.num_envs
         values, ends = np.empty((11, n)), np.empty((5, n), dtype=bool)
         n_done = gather_outcomes(sim.pose, sim.outcome, sim.flags, values, ends)
-        v, (terminated, truncated, success, collision, done) = list(values), list(ends)
-        rewards = {key: v[L.R_PROGRESS + k] for k, key in enumerate(L.REWARD_TERMS)}
+        terminated, truncated, success, collision, done = ends
+        everyone = self._everyone.copy()
+        rewards = dict(zip(L.REWARD_TERMS, values[L.R_PROGRESS : L.R_SUCCESS + 1]))
+        rewards.update(dict.fromkeys(_MASKED_REWARDS, everyone))
         infos = {
             "is_success": success,
             "collision": collision,
-            "cost": v[L.COST],
-            "clearance": v[L.CLEARANCE],
-            "cross_track_error": v[G_CROSS],
-            "progress": v[G_PROGRESS],
-            "time": v[G_TIME],
+            "cost": values[L.COST],
+            "clearance": values[L.CLEARANCE],
+            "cross_track_error": values[G_CROSS],
+            "progress": values[G_PROGRESS],
+            "time": values[G_TIME],
             "rewards": rewards,
         }
-        everyone = np.ones(n, dtype=bool)
-        for key in _MASKED_KEYS:
-            infos[key] = everyone
-        for key in _MASKED_REWARDS:
-            rewards[key] = everyone
-        return infos, v[L.REWARD], (terminated, truncated, done), n_done
+        infos.update(dict.fromkeys(_MASKED_KEYS, everyone))
+        return infos, values[L.REWARD], (terminated, truncated, done), n_done
 
     def _reset_infos(self, episodes: np.ndarray) -> dict:
         """``path``, ``scenario`` and ``oversize`` (object arrays) of the sub-envs that reset."""

@@ -484,6 +484,9 @@ def benchmark(quick: bool, repeats: int, sections, out: Path | None = None) -> d
         "numpy": np.__version__,
         "gymnasium": gym.__version__,
         "cpu_count": os.cpu_count(),
+        # how loaded the machine was (1-minute load average at the start and at the end): the
+        # absolute rates scale with it, the paired ratios much less
+        "load_average": os.getloadavg()[0],
     }
     for number in sections:
         key, measure, show = SECTIONS[number]
@@ -491,6 +494,7 @@ def benchmark(quick: bool, repeats: int, sections, out: Path | None = None) -> d
         result[key] = measure(quick, repeats)
         result[key]["wall_s"] = time.perf_counter() - t0
         show(result[key])
+    result["load_average_end"] = os.getloadavg()[0]
     if out is not None:
         write_json(out, result)
     return result
