@@ -11,8 +11,10 @@ One rule, one function, each written for one episode inside the loop over episod
      - :func:`~vision_avoid_env.core.unicycle.arc_step`
    * - path projection and tracking
      - :mod:`vision_avoid_env.core.tracking`
-   * - camera frame: Eq. (14), range, field of view, occlusion, noise
+   * - camera frame: Eq. (14), range, field of view, occlusion, measurement
      - :mod:`vision_avoid_env.core.camera`
+   * - the camera's random numbers and the noise model (Cephes ``ndtri``)
+     - :mod:`vision_avoid_env.core.noise`
    * - drop-outs, Eq. (33): none, periodic, Bernoulli, Markov
      - :mod:`vision_avoid_env.core.dropout`
    * - track slots and their times
@@ -27,7 +29,7 @@ One rule, one function, each written for one episode inside the loop over episod
      - :mod:`vision_avoid_env.core.procedural`
    * - the quintic path table (coefficients, arclength, samples)
      - :mod:`vision_avoid_env.core.quintic`
-   * - NumPy's PCG64 draws inside kernels
+   * - NumPy's PCG64 draws inside kernels, and the jump ahead
      - :mod:`vision_avoid_env.core.pcg64`
 
 The kernels are compiled with numba (``@njit(cache=True)``: the machine code is cached beside
