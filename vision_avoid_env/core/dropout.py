@@ -12,7 +12,10 @@ not depend on the model:
 * Markov (bursts): a lost target recovers when ``u < p_recover``, a tracked one is lost when
   ``u < p_lose``; the state is ``lost``.
 
-Parameters and initial states are the models' in :mod:`vision_avoid_env.dropout`.
+The initial states at reset (:func:`initial_dropout`) come from the episode's generator: the
+periodic phases ``k_i`` are ``n`` integers on ``{0, ..., P - 1}`` (``Generator.integers``), the
+Markov states ``n`` uniforms below the stationary lost fraction (``Generator.random``); the other
+models draw nothing. Parameters are the models' in :mod:`vision_avoid_env.dropout`.
 """
 
 from __future__ import annotations
@@ -20,12 +23,29 @@ from __future__ import annotations
 from numba import njit
 
 from .layout import LOST, STATE
+from .pcg64 import bounded, next_double
 
 
 @njit(cache=True)
-def advance_dropout(kind, state, u, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose):
+def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
+    """Draw the first ``n`` obstacles' initial ``state[:, STATE]`` of the model from ``stream``
+    (module docstring); ``state[:, LOST]`` starts False."""
+    for j in range(n):
+        if kind == 1:
+            state[j, STATE] = bounded(stream, 0, frames_per_period)
+        elif kind == 3:
+            state[j, STATE] = next_double(stream) < loss_fraction
+        else:
+            state[j, STATE] = 0
+        state[j, LOST] = 0
+
+
+@njit(cache=True)
+def advance_dropout(
+    kind, state, u, row, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose
+):
     """Advance the first ``n`` obstacles' model one frame: ``state[:, LOST]`` says which are lost
-    (``state`` int64 (n_max, 2), ``u`` the frame's uniforms)."""
+    (``state`` int64 (n_max, 2), ``u[row]`` the frame's uniforms)."""
     for j in range(n):
         if kind == 0:
             lost = False
@@ -34,8 +54,8 @@ def advance_dropout(kind, state, u, n, frames_per_period, lost_frames, p_loss, p
             lost = phase < lost_frames
             state[j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
         elif kind == 2:
-            lost = u[j] < p_loss
+            lost = u[row, j] < p_loss
         else:
-            lost = u[j] >= p_recover if state[j, STATE] else u[j] < p_lose
+            lost = u[row, j] >= p_recover if state[j, STATE] else u[row, j] < p_lose
             state[j, STATE] = lost
         state[j, LOST] = lost

@@ -14,10 +14,11 @@ import math
 from numba import njit
 
 from .camera import measure, true_frame, visibility
-from .dropout import advance_dropout
+from .dropout import advance_dropout, initial_dropout
 from .layout import (
     ALPHA,
     BETA,
+    CAM,
     CLEARANCE,
     COLLISION,
     CORRIDOR,
@@ -29,7 +30,9 @@ from .layout import (
     DROPPED,
     DS,
     DT,
+    FRAMES_PER_DRAW,
     FRAMES_PER_PERIOD,
+    GEN,
     GEOMETRY,
     GOAL_TOL2,
     GOAL_X,
@@ -38,12 +41,15 @@ from .layout import (
     HEADING,
     LAST,
     LENGTH,
+    LOSS_FRACTION,
     LOST,
     LOST_FRAMES,
     MAX_STEPS,
     N_BOUND,
     N_OBSTACLES,
-    NOISY,
+    NOISE,
+    NOISE_SCALE,
+    NOISE_SHIFT,
     NOW,
     OCCLUSION,
     P_LOSE,
@@ -86,16 +92,19 @@ from .layout import (
     Y,
     Z,
 )
+from .noise import frame_uniforms
+from .pcg64 import advance
 from .slots import slot_times, update_slots
 from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
 @njit(cache=True)
-def move(pose, action, pf) -> None:
-    """Map the action (clipped to [-1, 1]) onto ``(v, r)`` and integrate Eq. (3) over ``dt``."""
-    a0 = min(max(action[0], -1.0), 1.0)
-    a1 = min(max(action[1], -1.0), 1.0)
+def move(pose, speed, turn, pf) -> None:
+    """Map the action ``(speed, turn)`` (clipped to [-1, 1]) onto ``(v, r)`` and integrate
+    Eq. (3) over ``dt``."""
+    a0 = min(max(speed, -1.0), 1.0)
+    a1 = min(max(turn, -1.0), 1.0)
     pose[V] = v = pf[V_MID] + a0 * pf[V_HALF]
     pose[R] = r = a1 * pf[R_MAX]
     x, y, psi = arc_step(pose[X], pose[Y], pose[PSI], v, r, pf[DT])
@@ -117,7 +126,7 @@ def camera_frame(
     true_frame(x, y, pose[PSI], obstacles, n, pi[GEOMETRY], truth)
     visibility(x, y, obstacles, n, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
     advance_dropout(
-        pi[DROPOUT_KIND], dropout, u[2], n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
+        pi[DROPOUT_KIND], dropout, u, 2, n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
         pf[P_LOSS], pf[P_RECOVER], pf[P_LOSE],
     )  # fmt: skip
     for j in range(n):
@@ -134,7 +143,7 @@ def camera_frame(
         rows[5 * slot + 3], rows[5 * slot + 4] = since, age
         if obstacle >= 0 and truth[REASON, obstacle] == VISIBLE:
             alpha, beta = truth[ALPHA, obstacle], truth[BETA, obstacle]
-            if pi[NOISY]:
+            if pi[NOISE]:
                 alpha, beta = measure(alpha, beta, u[0, obstacle], u[1, obstacle])
             rows[5 * slot], rows[5 * slot + 1], rows[5 * slot + 2] = 1.0, alpha, beta
         else:
@@ -196,7 +205,7 @@ def observe(pose, counts, table, distances, low, high, obs) -> None:
     obs[a + 7] = pose[S] / pose[LENGTH]
     preview(
         table, counts[LAST], pose[DS], pose[LENGTH], pose[X], pose[Y],
-        math.cos(psi), math.sin(psi), pose[S], distances, obs[a + 8 :],
+        math.cos(psi), math.sin(psi), pose[S], distances, obs, a + 8,
     )  # fmt: skip
     for k in range(obs.shape[0]):
         value = obs[k]
@@ -207,18 +216,31 @@ def observe(pose, counts, table, distances, low, high, obs) -> None:
 
 
 @njit(cache=True)
+def start_block(streams, n) -> None:
+    """Start an episode's next block of camera numbers: the camera stream continues from the
+    generator, which skips the block's ``3 n K`` draws (:mod:`vision_avoid_env.core`)."""
+    streams[CAM, :] = streams[GEN, :]
+    advance(streams[GEN], 3 * n * FRAMES_PER_DRAW)
+
+
+@njit(cache=True)
 def frame_of(
-    i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, block,
-    truth, obs,
+    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams, truth, obs,
+    u, pf, pi,
 ):  # fmt: skip
-    """Episode ``i``'s camera frame from its block's next row; returns the clearance (m)."""
-    row = counts[i, ROW]
-    counts[i, ROW] = row + 1
+    """One episode's camera frame (the arguments are its rows) with the next numbers of its
+    camera stream (``u`` (3, n_max) scratch); returns the clearance (m)."""
+    n = counts[N_OBSTACLES]
+    if counts[ROW] == FRAMES_PER_DRAW:
+        start_block(streams, n)
+        counts[ROW] = 0
+    counts[ROW] += 1
+    frame_uniforms(streams[CAM], n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
     camera_frame(
-        pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
-        times[i], block[i, row], pf, pi, truth[i], obs[i],
+        pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth,
+        obs,
     )  # fmt: skip
-    return clearance_of(obstacles[i], truth[i], counts[i, N_OBSTACLES])
+    return clearance_of(obstacles, truth, n)
 
 
 @njit(cache=True)
@@ -233,44 +255,40 @@ def finite_actions(active, actions) -> bool:
 @njit(cache=True)
 def step_episodes(
     active, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, block, truth, obs, outcome, flags,
-):  # fmt: skip
-    """Step every episode with ``active[i]``: move, track, frame, judge, observe. Returns the
-    number of episodes whose block of random numbers is used up (drawn again before their next
-    step), or -1, changing nothing, when an active episode's action is not finite."""
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
+) -> bool:  # fmt: skip
+    """Step every episode with ``active[i]``: move, track, frame, judge, observe. False, changing
+    nothing (drawing nothing), when an active episode's action is not finite."""
     if not finite_actions(active, actions):
-        return -1
-    used_up = 0
+        return False
     for i in range(pose.shape[0]):
         if not active[i]:
             continue
-        p = pose[i]
-        s_old = p[S]
-        move(p, actions[i], pf)
-        counts[i, STEPS] += 1
-        p[S], p[CROSS], p[HEADING] = track(table[i], counts[i, LAST], p[DS], p[X], p[Y], s_old)
+        p, c, tb, ob = pose[i], counts[i], table[i], obs[i]  # (each row taken once: a row
+        s_old = p[S]  # view costs two atomic reference counts)
+        move(p, actions[i, 0], actions[i, 1], pf)
+        c[STEPS] += 1
+        p[S], p[CROSS], p[HEADING] = track(tb, c[LAST], p[DS], p[X], p[Y], s_old)
         clearance = frame_of(
-            i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
-            block, truth, obs,
+            p, c, obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i], times[i],
+            streams[i], truth[i], ob, u, pf, pi,
         )  # fmt: skip
-        judge(p, counts[i, STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
-        observe(p, counts[i], table[i], distances, low, high, obs[i])
-        if counts[i, ROW] == block.shape[1]:
-            used_up += 1
-    return used_up
+        judge(p, c[STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
+        observe(p, c, tb, distances, low, high, ob)
+    return True
 
 
 @njit(cache=True)
 def reset_frames(
     episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, block, truth, obs, outcome, flags,
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
 ):  # fmt: skip
     """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
     clearance and cost, zero rewards, the observation."""
     for i in episodes:
         clearance = frame_of(
-            i, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
-            block, truth, obs,
+            pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
+            times[i], streams[i], truth[i], obs[i], u, pf, pi,
         )  # fmt: skip
         outcome[i, :] = 0.0
         outcome[i, CLEARANCE] = clearance
@@ -304,14 +322,15 @@ def gather_outcomes(pose, outcome, flags, values, ends) -> int:
 
 @njit(cache=True)
 def start_episode(
-    i, x, y, psi, ds, length, centres, radii, start, lo, hi, time_limit, pose, counts, table,
-    obstacles, dropout, obstacle_slot, slot_obstacle, times, truth,
+    i, x, y, psi, ds, length, centres, radii, start, lo, hi, time_limit, pf, pi, pose, counts,
+    table, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
 ) -> bool:  # fmt: skip
     """Load episode ``i`` at rest on a path (samples ``x, y, psi`` of spacing ``ds``) with
     obstacles ``centres`` (n, 2) and ``radii``, from ``start`` ``(x, y, psi)``: its projection on
-    the path (samples ``lo:hi`` searched), clocks, slots, drop-out and truth zeroed. False,
-    changing nothing but the table's rows, when the path cannot be tracked (two consecutive
-    points coincide). The drop-out states and the random block are the caller's (they draw)."""
+    the path (samples ``lo:hi`` searched), clocks, slots and truth zeroed; then it draws, from
+    its generator, the drop-out model's initial states and starts its first block of camera
+    numbers. False, changing nothing but the table's rows (drawing nothing), when the path
+    cannot be tracked (two consecutive points coincide)."""
     if not write_table(x, y, psi, table[i]):
         return False
     size, n = x.shape[0], radii.shape[0]
@@ -329,8 +348,17 @@ def start_episode(
         obstacles[i, j, CX], obstacles[i, j, CY] = centres[j, 0], centres[j, 1]
         obstacles[i, j, RADIUS] = radii[j]
     dropout[i] = 0
+    initial_dropout(
+        pi[DROPOUT_KIND], streams[i, GEN], n, pi[FRAMES_PER_PERIOD], pf[LOSS_FRACTION], dropout[i]
+    )
+    start_block(streams[i], n)
     obstacle_slot[i] = -1
     slot_obstacle[i] = -1
     times[i] = 0.0
     truth[i] = 0.0
     return True
+
+
+#: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
+#: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
+PROJECTION_WINDOW = 5.0

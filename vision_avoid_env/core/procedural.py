@@ -1,8 +1,8 @@
 """The procedural scenario generator's draws and checks, as kernels on the episode's PCG64 stream.
 
-One attempt of :func:`vision_avoid_env.scenarios.procedural_scenario` is two kernels with NumPy's
-``arctan2`` between them (the path's headings: NumPy's vectorised ``arctan2`` differs from libm's
-in the last bit, and the headings are part of the scenario):
+:func:`draw_scenario` makes attempts until one passes (or gives up, with the reason the attempts
+broke most), each attempt two steps with the path's headings between them
+(:func:`~vision_avoid_env.core.quintic.headings`):
 
 1. :func:`draw_attempt`: the obstacle count ``n``, the true radii ``L_i`` (some drawn oversize,
    above ``L_max``), each danger zone's slack and so the abscissae ``s_i`` the zones are placed
@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from .pcg64 import bounded, next_double, uniform
-from .quintic import chain_rows, chain_table, curvature
+from .quintic import chain_rows, chain_table, curvature, headings
 
 # gp: the generator's parameters
 (
@@ -62,6 +62,11 @@ MAX_OFFSET = 0.8
 DRAWN, CURVED, CUSP = 0, 1, 2
 #: Outcomes of :func:`layout_fault`: the layout passes, or the first rule it breaks.
 LAYOUT_OK, FAULT_GAP, FAULT_ENDS, FAULT_MISS = 0, 1, 2, 3
+#: Outcomes of :func:`draw_scenario`: a scenario, a cusp, paths too long to draw (over the
+#: table points allowed), or no valid attempt in the attempts allowed.
+SCENARIO, SCENARIO_CUSP, TOO_LONG, NO_SCENARIO = 0, 1, 2, 3
+#: Columns of :func:`draw_scenario`'s refusal counts: too curved, then the layout faults.
+REFUSED_CURVED = 0
 
 
 @njit(cache=True)
@@ -212,3 +217,46 @@ def layout_fault(x, y, ds, centres, r_d, s_obs, gp) -> int:
         if not closest < r_d[j]:
             return FAULT_MISS
     return LAYOUT_OK
+
+
+@njit(cache=True)
+def draw_scenario(stream, gp, max_attempts, max_points):
+    """Attempts (:func:`draw_attempt`, :func:`place_obstacles`) until one passes:
+    ``(outcome, samples, step, centres, radii, oversize, refused, longest)``.
+
+    ``samples`` (4, size) holds the path's ``x, y, psi, kappa`` of spacing ``step``; ``refused``
+    (4,) counts the attempts refused, too curved (:data:`REFUSED_CURVED`) and by layout fault;
+    ``longest`` is the last table's length (m, for ``TOO_LONG``). The outcome is ``SCENARIO``,
+    ``SCENARIO_CUSP``, ``TOO_LONG`` (more than ``max_points`` table points over the attempts: it
+    binds only for kilometre-long paths) or ``NO_SCENARIO`` (after ``max_attempts``)."""
+    refused = np.zeros(4, dtype=np.int64)
+    points = 0
+    empty = np.zeros((4, 0))
+    for _ in range(max_attempts):
+        outcome, radii, oversize, r_d, s_obs, table, step, kappa = draw_attempt(stream, gp)
+        if outcome == CUSP:
+            return SCENARIO_CUSP, empty, step, np.zeros((0, 2)), radii, oversize, refused, 0.0
+        points += table.shape[1]
+        if points > max_points:
+            longest = table.shape[1] * step
+            return TOO_LONG, empty, step, np.zeros((0, 2)), radii, oversize, refused, longest
+        if outcome == CURVED:
+            refused[REFUSED_CURVED] += 1
+            continue
+        psi = headings(table[2], table[3])
+        fault, centres = place_obstacles(stream, table[0], table[1], psi, step, r_d, s_obs, gp)
+        if fault == LAYOUT_OK:
+            samples = np.empty((4, table.shape[1]))
+            samples[0], samples[1], samples[2], samples[3] = table[0], table[1], psi, kappa
+            return SCENARIO, samples, step, centres, radii, oversize, refused, 0.0
+        refused[fault] += 1
+    return (
+        NO_SCENARIO,
+        empty,
+        0.0,
+        np.zeros((0, 2)),
+        np.zeros(0),
+        np.zeros(0, np.bool_),
+        refused,
+        0.0,
+    )
