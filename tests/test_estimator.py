@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from baselines.agents.reference.discretisation import hold_gain, reacquisition_gain
 from baselines.agents.reference.estimator import (
     CAMERA_20HZ_GAINS,
     PAPER_GAINS,
@@ -15,7 +16,6 @@ from baselines.agents.reference.estimator import (
     FastEstimator,
     FastEstimatorBank,
     projection,
-    reacquisition_gain,
     regressor,
     regressor_norm,
 )
@@ -453,7 +453,6 @@ def test_projection_binds_on_a_noisy_stream_at_the_agents_own_bound():
 
 
 def test_hold_gain_is_the_steady_ratio_of_a_constant_omega():
-    from baselines.agents.reference.estimator import hold_gain
 
     dt, omega = 0.05, np.array([0.3, -0.2])
     track = FastEstimator(PAPER_GAINS, dt)
