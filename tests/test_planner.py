@@ -54,11 +54,53 @@ def test_a_far_violation_waits_for_the_interval_an_imminent_one_does_not():
     planner.command(planner.settings.replan_interval, 0.0, 0.0, 0.0, 1.0, DT, moved)
     assert len(deforms(planner)) == 2
     # The same obstacle's estimate jumping onto the path just ahead of the robot (a collision is
-    # imminent) is re-planned at once.
+    # imminent) is re-planned once imminent_interval (0.1 s, two frames) has passed, not frame
+    # after frame.
     planner = straight_planner()
     planner.command(0.0, 0.0, 0.0, 0.0, 1.0, DT, belief(8.0, 0.3))
     planner.command(DT, 0.0, 0.0, 0.0, 1.0, DT, belief(2.5, 0.0))
-    assert deforms(planner) == pytest.approx([0.0, DT])
+    assert deforms(planner) == [0.0]
+    planner.command(2 * DT, 0.0, 0.0, 0.0, 1.0, DT, belief(2.5, 0.0))
+    assert deforms(planner) == pytest.approx([0.0, 2 * DT])
+
+
+def test_a_plan_on_a_spread_belief_clears_the_disc_anywhere_along_its_bearing_ray():
+    """A young estimate's centre slides along the bearing ray; a plan made on its spread is not
+    violated by the estimate moving within it (no re-plan), one made on the centre alone is."""
+
+    def along(lam: float, spread=(1.0, 1.0)) -> dict:
+        return {"obstacle": Belief(lam * np.array([8.0, 0.6]), 2.0, True, 0.0, spread)}
+
+    for spread, replans in (((0.75, 1.25), 1), ((1.0, 1.0), 2)):
+        planner = straight_planner()
+        planner.command(0.0, 0.0, 0.0, 0.0, 1.0, DT, along(1.0, spread))
+        for k, lam in enumerate(np.linspace(1.0, 0.78, 10), start=1):  # towards the robot
+            planner.command(k * 0.2, 0.0, 0.0, 0.0, 1.0, DT, along(lam, spread))
+        assert len(deforms(planner)) == replans, spread
+
+
+def test_spread_discs_cover_the_ray_and_keep_the_estimate_and_the_robot_outside():
+    from baselines.agents.reference.planner import SPREAD_SPACING, spread_discs
+
+    beliefs = {"a": Belief(np.array([6.0, 0.0]), 2.0, True, 0.0, (0.5, 1.5)),
+               "b": Belief(np.array([0.0, 9.0]), 1.0, False, 0.0)}  # fmt: skip
+    discs = [(6.0, 0.0, 2.0), (0.0, 9.0, 1.0)]
+    centres, radii, owner = spread_discs(beliefs, discs, 0.0, 0.0)
+    assert owner.tolist().count(1) == 1 and centres[owner == 1].tolist() == [[0.0, 9.0]]
+    ray = centres[owner == 0]
+    assert [6.0, 0.0] in ray.tolist() and ray[:, 0].min() == 3.0 and ray[:, 0].max() == 9.0
+    assert np.all(np.diff(np.sort(ray[:, 0])) <= SPREAD_SPACING * 2.0 + 1e-12)
+    assert np.all(np.hypot(*ray.T) - radii[owner == 0] >= 0.3 - 1e-12)  # the robot stays outside
+
+
+def test_a_remembered_obstacle_is_seen_again_within_the_subtended_angle():
+    from baselines.agents.reference.planner import seen_again
+
+    released = {"old": Belief(np.array([4.0, 1.0]), 3.0, False, 0.0)}
+    bearing = np.arctan2(1.0, 4.0)  # beta is measured to the right: psi - beta points at it
+    assert seen_again(released, 0.0, 0.0, 0.0, 0.2, -bearing + 0.09)
+    assert not seen_again(released, 0.0, 0.0, 0.0, 0.2, -bearing + 0.11)
+    assert not seen_again({}, 0.0, 0.0, 0.0, 0.2, -bearing)
 
 
 def test_no_revert_while_an_obstacle_in_range_blocks_the_original_path():

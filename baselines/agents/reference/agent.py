@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections import deque
 
 import numpy as np
 
@@ -38,7 +39,7 @@ from .estimator import (
     regressor_norm,
 )
 from .follower import FollowerGains
-from .planner import Belief, forget_passed
+from .planner import Belief, forget_passed, seen_again
 
 #: Named estimator gain settings (the README's estimator table is the evidence for the default).
 GAINS = {"paper": PAPER_GAINS, "camera-20hz": CAMERA_20HZ_GAINS}
@@ -48,6 +49,10 @@ SIZE_ESTIMATES = ("fused", "instantaneous")
 #: its estimator frame model (:class:`ReferenceAgent`'s ``min_track_age`` and ``known_input``).
 MIN_TRACK_AGE = 0.5
 KNOWN_INPUT = True
+#: The window (s) of a track's recent size estimates whose ranges a plan covers, and the most
+#: (a fraction of the current range) that they may reach either side (:class:`FastEstimatorBeliefs`).
+SPREAD_WINDOW = 0.5
+SPREAD_CAP = 0.5
 
 
 def default_gains(settings: AgentSettings) -> EstimatorGains:
@@ -75,6 +80,23 @@ class FastEstimatorBeliefs:
     belief-layer interface (:class:`PlannerAgent`) is the per-slot arrays
     ``l_hat`` (NaN where unbound), ``z_hat``, ``centre``, ``r_d``, ``has_estimate``,
     ``generation`` and the ``released`` beliefs.
+
+    Spread along the bearing. The bearing is measured; the range is not: Eq. (26) makes it
+    proportional to ``L_hat``, so while the size estimate converges the centre estimate (Eq. 27)
+    slides along the bearing ray. A measured belief carries ``spread = (lo, hi)``: the smallest and
+    largest ``L_hat`` of the track's last :data:`SPREAD_WINDOW` seconds of measured frames over the
+    current one, kept within ``1 -+ SPREAD_CAP``. The planner clears the discs at every range
+    ``[lo, hi] z_hat`` of the ray (:func:`~baselines.agents.reference.planner.spread_discs`), so a
+    plan made on a converging estimate already clears where the estimate is heading; a settled
+    estimate has ``spread = (1, 1)``.
+
+    Seen again. An obstacle lost for longer than the camera's track timeout comes back in a new
+    slot, a fresh track whose young estimate again slides along the ray (seen after a revert, when
+    turning back onto the path brings a passed obstacle into view at the edge of the range: a
+    deformation and a revert for nothing). While a remembered belief's centre lies within a
+    track's subtended angle (:func:`~baselines.agents.reference.planner.seen_again`), the track is
+    that obstacle seen again and the remembered belief, made on the whole earlier track, stands
+    for it: the track is not planned on.
     """
 
     def __init__(
@@ -122,6 +144,10 @@ class FastEstimatorBeliefs:
         # Fused size: sums of |f|^2 and |f|^2 theta_hat over the track (_size).
         self._weight = [0.0] * n
         self._weighted_theta = [0.0] * n
+        self.spread = [(1.0, 1.0)] * n
+        self._angles = [(0.0, 0.0)] * n  # (alpha, beta) of the slot's last measured frame
+        self._pose = (0.0, 0.0, 0.0)
+        self._recent = [deque() for _ in range(n)]  # (track age, L_hat) of the measured frames
         self._bound: list = []  # (slot, measured, alpha, beta, |f| or None) of this frame
 
     def observe(
@@ -142,6 +168,7 @@ class FastEstimatorBeliefs:
             elif self._was_bound[i]:
                 self._release(i, t)
         self._bound = bound
+        self._pose = (x, y, psi)
         forget_passed(self.released, x, y, psi, self.settings.camera.sensor_range)
 
     def _release(self, i: int, t: float) -> None:
@@ -163,6 +190,7 @@ class FastEstimatorBeliefs:
             track.reset(alpha, beta)
             self.generation[i] += 1
             self._weight[i] = self._weighted_theta[i] = 0.0
+            self._recent[i].clear()
         self._was_bound[i], self._age[i] = True, age
         l_hat = self._size(i, measured, f_norm)
         if measured:
@@ -172,7 +200,18 @@ class FastEstimatorBeliefs:
             self.r_d[i] = self._danger_radius(track, l_hat, f_norm)
             self.z_hat[i] = z_hat
             self.has_estimate[i] = True
+            self.spread[i] = self._spread(i, track.age, l_hat)
+            self._angles[i] = (alpha, beta)
         self.l_hat[i] = l_hat
+
+    def _spread(self, i: int, age: float, l_hat: float) -> tuple[float, float]:
+        """``(lo, hi)`` of slot ``i`` (class docstring, spread along the bearing)."""
+        recent = self._recent[i]
+        recent.append((age, l_hat))
+        while recent[0][0] < age - SPREAD_WINDOW - 1e-9:
+            recent.popleft()
+        sizes = [size for _, size in recent]
+        return max(min(sizes) / l_hat, 1.0 - SPREAD_CAP), min(max(sizes) / l_hat, 1.0 + SPREAD_CAP)
 
     def _danger_radius(self, track: FastEstimator, l_hat: float, f_norm: float) -> float:
         """``R_d_hat`` of a slot. Eq. (31) (rules ``paper``, ``guaranteed_min``) is Proposition 1's
@@ -214,8 +253,18 @@ class FastEstimatorBeliefs:
             self.tracks[i].step(measured, alpha, beta, v, r_cmd, f_norm)
 
     def beliefs(self, ready: np.ndarray) -> dict:
-        """Current beliefs: tracked slots with an estimate (``ready``), plus remembered ones."""
-        return slot_beliefs(self, ready)
+        """Current beliefs: tracked slots with an estimate (``ready``), with their spread along
+        the bearing, plus remembered ones; a track that sees a remembered obstacle again stands
+        aside for it (class docstring)."""
+        out = slot_beliefs(self, ready)
+        for key, belief in list(out.items()):
+            if not belief.measured:
+                continue
+            if seen_again(self.released, *self._pose, *self._angles[key[0]]):
+                del out[key]
+            else:
+                belief.spread = self.spread[key[0]]
+        return out
 
 
 class ReferenceAgent(PlannerAgent):

@@ -20,7 +20,12 @@ odometry pose, and returns the speed and yaw rate to command. Per frame:
    obstacle the plan was made for the criterion fires again only once its estimate moved more than
    ``hysteresis`` towards the path; the plan is then remade no sooner than ``replan_interval`` after
    the last plan, unless the path enters the disc within ``imminent_distance`` ahead of the robot
-   (a collision is imminent).
+   (a collision is imminent), and then no sooner than ``imminent_interval``. The deformation
+   clears each disc along its bearing ray over the belief's ``spread`` (:func:`spread_discs`):
+   the bearing is measured but the range follows the size estimate, so while a young estimate
+   converges its centre slides along the ray, and a plan that clears only the current centre is
+   violated a few frames later (the re-planning chatter after a first detection). The criterion
+   still checks the estimate itself.
 3. Revert. Once every obstacle the current deformation was made for is out of the sensor range (by
    its estimated centre) and the original path ahead is clear of all believed discs, the robot goes
    back to the original path (Sec. IV: "reverts back to the original path when the vehicle is outside
@@ -56,6 +61,9 @@ PLANNING_RADIUS_CAP = 1.0e3
 DEFORMATION_DEFAULTS = {"step": 0.1, "max_displacement": 0.1}
 #: When the robot is inside a believed disc, the disc planned on ends this far (m) from the robot.
 INSIDE_MARGIN = 0.3
+#: Largest spacing of the discs along a bearing ray (:func:`spread_discs`), as a fraction of their
+#: radius: the union of discs ``R / 3`` apart is within ``0.014 R`` of their capsule.
+SPREAD_SPACING = 1.0 / 3.0
 
 
 @dataclass
@@ -66,6 +74,9 @@ class Belief:
     r_d: float
     measured: bool
     t_seen: float
+    #: ``(lo, hi)``: the ranges along the bearing ray, as fractions of the estimated one, that the
+    #: track's recent estimates took (:func:`spread_discs`); ``(1, 1)``: the estimate alone.
+    spread: tuple[float, float] = (1.0, 1.0)
 
 
 @dataclass
@@ -81,10 +92,13 @@ class PlannerSettings:
     hysteresis : a deformation clears ``R_d_hat + hysteresis`` (m), while the criterion fires on
         ``R_d_hat``: the plan is remade for an obstacle it was made for only once that obstacle's
         estimate moved more than this towards the path (the re-planning margin).
-    replan_interval, imminent_distance : such a re-plan waits ``replan_interval`` (s) after the last
-        plan unless the path enters the disc within ``imminent_distance`` (m of arclength) ahead of
-        the robot: estimates keep improving, so a far violation is best re-planned once on a better
-        estimate than on every frame of the refinement.
+    replan_interval, imminent_distance, imminent_interval : such a re-plan waits
+        ``replan_interval`` (s) after the last plan unless the path enters the disc within
+        ``imminent_distance`` (m of arclength) ahead of the robot, and then ``imminent_interval``
+        (s): estimates keep improving, so a far violation is best re-planned once on a better
+        estimate than on every frame of the refinement, and an imminent one is not chased frame
+        after frame while a young estimate still swings (0.1 s is 0.1 m of travel at 1 m/s, a
+        tenth of ``imminent_distance``).
     speed : desired speed profile v_d (m/s), 1 m/s as in Sec. IV.
     deformation : keyword arguments for :func:`~baselines.agents.reference.deformation.deform_path`.
     """
@@ -96,6 +110,7 @@ class PlannerSettings:
     hysteresis: float = 0.3
     replan_interval: float = 1.0
     imminent_distance: float = 1.0
+    imminent_interval: float = 0.1
     speed: float = 1.0
     deformation: dict = field(default_factory=lambda: dict(DEFORMATION_DEFAULTS))
 
@@ -117,6 +132,18 @@ def forget_passed(released: dict, x: float, y: float, psi: float, sensor_range: 
             del released[key]
 
 
+def seen_again(released: dict, x: float, y: float, psi: float, alpha: float, beta: float) -> bool:
+    """Whether a measurement ``(alpha, beta)`` from the pose ``(x, y, psi)`` sees a remembered
+    obstacle again: some remembered centre lies within the subtended angle, its bearing from the
+    robot within ``alpha / 2`` of ``psi - beta`` (the bearing of Eq. 27)."""
+    for belief in released.values():
+        cx, cy = belief.centre.tolist()
+        off = math.atan2(cy - y, cx - x) - (psi - beta)
+        if abs(math.remainder(off, math.tau)) <= 0.5 * alpha:
+            return True
+    return False
+
+
 def planning_discs(beliefs: dict, x: float, y: float) -> list[tuple[float, float, float]]:
     """``(x, y, radius)`` of the believed discs as planned on, in the order of ``beliefs``.
 
@@ -131,6 +158,29 @@ def planning_discs(beliefs: dict, x: float, y: float) -> list[tuple[float, float
         reach = max(math.hypot(cx - x, cy - y) - INSIDE_MARGIN, 1e-3)
         discs.append((cx, cy, min(belief.r_d, PLANNING_RADIUS_CAP, reach)))
     return discs
+
+
+def spread_discs(
+    beliefs: dict, discs: list, x: float, y: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The discs a deformation clears: each believed disc (:func:`planning_discs`) repeated along
+    its bearing ray from the robot at ``(x, y)`` over the belief's ``spread`` (centres at
+    ``p + lam (P - p)`` for ``lam`` in ``[lo, hi]``, at most ``SPREAD_SPACING`` radii apart, the
+    estimate's own among them), each shrunk as in :func:`planning_discs` where the robot is inside.
+
+    Returns centres (k, 2), radii (k,) and the index of the believed disc each belongs to (k,).
+    """
+    centres, radii, owner = [], [], []
+    for i, (belief, (cx, cy, r)) in enumerate(zip(beliefs.values(), discs)):
+        lo, hi = belief.spread
+        reach = math.hypot(cx - x, cy - y)
+        n = math.ceil((hi - lo) * reach / (SPREAD_SPACING * r))
+        for lam in sorted({1.0, *(lo + (hi - lo) * k / max(n, 1) for k in range(n + 1))}):
+            px, py = x + lam * (cx - x), y + lam * (cy - y)
+            centres.append((cx, cy) if lam == 1.0 else (px, py))
+            radii.append(r if lam == 1.0 else min(r, max(lam * reach - INSIDE_MARGIN, 1e-3)))
+            owner.append(i)
+    return np.array(centres), np.array(radii), np.array(owner)
 
 
 def _disc_arrays(discs: list) -> tuple[np.ndarray, np.ndarray]:
@@ -169,7 +219,7 @@ class Planner:
     def command(self, t: float, x: float, y: float, psi: float, v: float, dt: float, beliefs: dict):
         """Speed and yaw rate for this frame given ``beliefs`` (key -> :class:`Belief`)."""
         if beliefs:
-            self._plan(t, x, y, psi, list(beliefs), planning_discs(beliefs, x, y))
+            self._plan(t, x, y, psi, beliefs, planning_discs(beliefs, x, y))
         if self.deformed_for and self.may_revert(x, y, beliefs):
             self._switch(self.original, x, y, psi)
             self.events.append(
@@ -189,21 +239,22 @@ class Planner:
         literal = literal_criterion(x, y, psi, centres, r_d, z, self.settings.sensor_range)
         return (literal & np.array(ahead)).tolist()
 
-    def _plan(self, t, x, y, psi, keys, discs) -> None:
+    def _plan(self, t, x, y, psi, beliefs, discs) -> None:
         """Deform the path when it enters a disc (module docstring, step 2); arrays from here on."""
+        keys = list(beliefs)
         entered = self.violations(x, y, psi, discs)
         if not any(entered) or t < self._retry_at:
             return
         if not self.replan_due(t, keys, discs, entered):
             return
-        centres, r_d = _disc_arrays(discs)
+        centres, r_d, owner = spread_discs(beliefs, discs, x, y)
         violated = np.array(entered)
-        dist = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
         s_robot = self.follower.s
-        window = choose_window(self.path, s_robot, centres[violated], r_d[violated])
+        for_window = violated[owner]
+        window = choose_window(self.path, s_robot, centres[for_window], r_d[for_window])
         if window is None:
             return
-        near = dist - r_d < self.settings.lookahead
+        near = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - r_d < self.settings.lookahead
         self._planned_at = t
         t0 = time.perf_counter()
         inflated = r_d[near] + self.settings.hysteresis
@@ -241,14 +292,18 @@ class Planner:
 
         Yes for an obstacle the current plan was not made for. For one it was made for (the plan
         cleared ``R_d_hat + hysteresis``, so its estimate moved more than ``hysteresis`` towards
-        the path): once ``replan_interval`` has passed since the last plan, or at once when the
-        path enters the disc within ``imminent_distance`` ahead of the robot.
+        the path): once ``replan_interval`` has passed since the last plan, or once
+        ``imminent_interval`` has when the path enters the disc within ``imminent_distance`` ahead
+        of the robot.
         """
         violated = np.flatnonzero(entered)
         if any(keys[i] not in self.deformed_for for i in violated.tolist()):
             return True
-        if t >= self._planned_at + self.settings.replan_interval:
+        since = t - self._planned_at
+        if since >= self.settings.replan_interval:
             return True
+        if since < self.settings.imminent_interval - 1e-9:
+            return False
         centres, r_d = _disc_arrays([discs[i] for i in violated.tolist()])
         s = self.follower.s
         soon = path_criterion(self.path, s, s + self.settings.imminent_distance, centres, r_d)
