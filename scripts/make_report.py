@@ -5,6 +5,7 @@ the estimator shoot-out, Fig. 3.
     python scripts/make_report.py --levels-table [--levels level-0,level-1] [--workers 2]
     python scripts/make_report.py --switching                    # deformations per obstacle
     python scripts/make_report.py --discretisation               # the estimator's frame model
+    python scripts/make_report.py --bounds                       # the vacuous guarantees' figures
     python scripts/make_report.py --headline                     # only the generated blocks
     python scripts/make_report.py --learned-seeds [--workers 2]   # learned agents over their seeds
 
@@ -20,11 +21,14 @@ the committed results only and written between their markers in ``README.md`` an
 (``docs/results/bench_core.json``, ``vision-avoid bench --out docs/results/bench_core.json``), the
 Sec. IV run (``docs/results/reproduce_sec4.json``, rewritten by every full run) and the switching
 table (``docs/results/switching_*.json``, measured by ``--switching``), the discretisation table
-(``docs/results/discretisation.json``, measured by ``--discretisation``); ``--headline`` rewrites
-only these blocks. ``--learned-seeds`` measures the learned agents over their shipped training
-seeds beside the reference agent (``compare``'s ``aggregate.json``, into the committed
-``docs/results/learned_seeds.json``, and its performance profile), a block of both files. A new
-section is one more entry of :data:`BLOCKS` and its markers.
+(``docs/results/discretisation.json``, measured by ``--discretisation``), the findings on the
+guarantees (``docs/results/bounds.json``, ``--bounds``) and the report's grid with its checked
+orderings (``docs/results/grid.json``: ``compare``'s ``summary.json`` and ``aggregate.json``,
+rewritten by every full run); ``--headline`` rewrites only these blocks. ``--learned-seeds``
+measures the learned agents over their shipped training seeds beside the reference agent
+(``compare``'s ``aggregate.json``, into the committed ``docs/results/learned_seeds.json``, and its
+performance profile), a block of both files. A new section is one more entry of :data:`BLOCKS` and
+its markers.
 """
 
 from __future__ import annotations
@@ -41,8 +45,10 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from report_blocks import (  # noqa: E402
+    BOUNDS_RESULT,
     DISCRETISATION_RESULT,
     GENERATED_FILES,
+    GRID_RESULT,
     HEADLINE_BEGIN,
     HEADLINE_END,
     LEARNED_SEEDS,
@@ -82,13 +88,18 @@ LEARNED_SEEDS_SUITES = ("standard", "paper")
 LEARNED_SEEDS_EPISODES = 100
 
 
-def cells(summary: dict) -> dict:
-    """``(suite, policy) -> summary`` from compare's ``summary.json``."""
-    return {
-        (suite, policy): cell
-        for suite, by_policy in summary["results"].items()
-        for policy, cell in by_policy.items()
-    }
+def measure_bounds() -> None:
+    """Compute :data:`BOUNDS_RESULT` at the env's limits (arithmetic: instant)."""
+    from baselines.agents.reference.agent import GAINS
+    from baselines.agents.reference.bounds import vacuity_figures
+    from baselines.agents.settings import AgentSettings
+    from vision_avoid_env.config import make_config
+
+    settings = AgentSettings.from_env_config(make_config())
+    robot, task = settings.robot, settings.task
+    figures = vacuity_figures(GAINS, robot.v_max, robot.r_max, task.l_min, task.l_max)
+    write_json(BOUNDS_RESULT, figures)
+    print(f"wrote {BOUNDS_RESULT.relative_to(ROOT)}")
 
 
 def measure_discretisation() -> None:
@@ -160,40 +171,6 @@ def measure_levels_table(workers: int, work: Path, levels: list[str]) -> int:
     return 0
 
 
-def findings(grid: dict, suites: list[str]) -> list[str]:
-    """Checked statements about the grid (each says whether it holds)."""
-    out = []
-    for suite in suites:
-        ref, orc = grid.get((suite, "reference")), grid.get((suite, "oracle"))
-        if ref and orc:
-            holds = (
-                orc["collision_rate"] <= ref["collision_rate"]
-                and orc["mean_cost"] <= ref["mean_cost"] + 1e-9
-            )
-            out.append(
-                f"- `{suite}`: oracle collision {orc['collision_rate']:.2f} / danger "
-                f"{orc['mean_cost']:.2f} s vs reference {ref['collision_rate']:.2f} / "
-                f"{ref['mean_cost']:.2f} s: the oracle is "
-                f"{'at least as safe' if holds else 'NOT at least as safe'}."
-            )
-    naive = grid.get(("paper", "naive"))
-    if naive:
-        out.append(
-            f"- `paper`: naive collision rate {naive['collision_rate']:.2f} (a lower bound must collide)."
-        )
-    for suite in suites:
-        rnd = grid.get((suite, "random"))
-        others = [c for (s, p), c in grid.items() if s == suite and p != "random"]
-        if rnd and others:
-            worst = all(rnd["success_rate"] <= c["success_rate"] for c in others)
-            out.append(
-                f"- `{suite}`: random success {rnd['success_rate']:.2f}, "
-                f"{'the lowest' if worst else 'NOT the lowest'}; it collides less often than `naive` "
-                "because it mostly dithers near the start and times out."
-            )
-    return out
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=50, help="episodes per suite and policy")
@@ -218,6 +195,11 @@ def main(argv=None) -> int:
         help="measure the discretisation table (docs/results/discretisation.json), then the blocks",
     )
     parser.add_argument(
+        "--bounds",
+        action="store_true",
+        help="compute the figures of the vacuous guarantees (docs/results/bounds.json), then the blocks",
+    )
+    parser.add_argument(
         "--headline",
         action="store_true",
         help="only rewrite the generated blocks (README, REPORT, docs pages) from docs/results/",
@@ -239,10 +221,13 @@ def main(argv=None) -> int:
         return 1
     if args.discretisation:
         measure_discretisation()
+    if args.bounds:
+        measure_bounds()
     if (
         args.levels_table
         or args.switching
         or args.discretisation
+        or args.bounds
         or args.headline
         or args.learned_seeds
     ):
@@ -279,8 +264,15 @@ def main(argv=None) -> int:
         shutil.copy(args.work / "estimators" / name, figures / f"estimators_{name}")
     shutil.copy(args.work / "reproduce" / "fig3.png", figures / "fig3.png")
 
-    grid = cells(json.loads((args.work / "compare" / "summary.json").read_text()))
-    table = (args.work / "compare" / "table.md").read_text()
+    aggregate = args.work / "compare" / "aggregate.json"
+    write_json(
+        GRID_RESULT,
+        {
+            "episodes": args.episodes,
+            "summary": json.loads((args.work / "compare" / "summary.json").read_text()),
+            "aggregate": json.loads(aggregate.read_text()) if aggregate.is_file() else None,
+        },
+    )
     shootout = (args.work / "estimators" / "estimators.md").read_text()
     shutil.copy(args.work / "reproduce" / "summary.json", SEC4_RESULT)
     profile = ""
@@ -299,7 +291,8 @@ rates, bootstrap for means).
 
 ## Comparison on every other suite
 
-{table}
+{block("grid", "")}
+
 ![success and collision](figures/rates.png)
 
 ![safety versus path length of the danger-radius policies (Remark 2)](figures/tradeoff.png)
@@ -309,10 +302,6 @@ rates, bootstrap for means).
 ![estimator error over time](figures/estimator_error.png)
 
 {profile}
-### Checked orderings
-
-{chr(10).join(findings(grid, suites))}
-
 ## Learned agents over their training seeds
 
 {learned_seeds_block("figures/learned_seeds_profile.png")}

@@ -42,6 +42,13 @@ SWITCHING_RUNS = {
         ["--seeds", "100", "--dt", "0.05", "--gains", "camera-20hz"],
     ),
 }
+#: The committed figures of the vacuous guarantees (:func:`~baselines.agents.reference.bounds.vacuity_figures`
+#: at the env's limits, ``--bounds``) behind the findings of the reference agent's page.
+BOUNDS_RESULT = ROOT / "docs" / "results" / "bounds.json"
+#: The committed grid of the report (every suite but the levels): ``compare``'s ``summary.json``
+#: (with its ``table`` rows) and ``aggregate.json`` (None without learned agents), written by a
+#: full run of ``scripts/make_report.py``.
+GRID_RESULT = ROOT / "docs" / "results" / "grid.json"
 #: The committed aggregate of the learned agents over their seeds (``compare``'s ``aggregate.json``).
 LEARNED_SEEDS = ROOT / "docs" / "results" / "learned_seeds.json"
 LEARNED_SEEDS_FIGURE = ROOT / "docs" / "figures" / "learned_seeds_profile.png"
@@ -322,6 +329,100 @@ def discretisation_block(result: dict) -> str:
     )
 
 
+def bounds_block(result: dict) -> str:
+    """The findings on the guarantees (Prop. 1, Theorem 1), from :data:`BOUNDS_RESULT`."""
+    track, lim = result["tracking_term"], result["limits"]
+    others = ", ".join(
+        f"the {name} gains: {value:.0f}" for name, value in track.items() if name != "paper"
+    )
+    fast, *slower = result["theorem1"]
+    slow = "; ".join(
+        f"{row['xi_1_over_alpha_1']:.0f} against {row['V_Omega']:.0f} at {row['v_max']:g} m/s"
+        for row in slower
+    )
+    return block(
+        "bounds findings",
+        "From `docs/results/bounds.json` (`python scripts/make_report.py --bounds`: "
+        f"`v_max = {lim['v_max']:g} m/s`, `r_max = {lim['r_max']:g} rad/s`, "
+        f"`|v'| <= {lim['a_max']:g} m/s^2`, `z_min = L_min = {lim['z_min']:g} m`).\n\n"
+        "- **The guaranteed danger radius is vacuous.** With the paper's numbers "
+        f"`gamma_c / sqrt(Gamma)` is {track['paper']:.0f} rad/s ({others}) against "
+        f"`|omega| <= {result['omega_max']:g} rad/s`, so `L_max^2 gamma_2` is hundreds of metres: "
+        "`reference-paper` cannot find admissible deformations and `guaranteed_min` equals "
+        "`L_max + d` in every frame.\n"
+        "- **Theorem 1 admits nothing with the paper's gains**: Eq. (48)'s interval is empty "
+        f"(`xi_1 / alpha_1 = {fast['xi_1_over_alpha_1']:.0f} >= V_Omega = {fast['V_Omega']:.0f}` "
+        f"at `v_max = {fast['v_max']:g} m/s`; {slow}); even with `d_omega = 0` the gains would "
+        f"need `Gamma > {result['gamma_needed']:.0f}`. The calculator reproduces a hand-computed "
+        "case (`c = 10`, `Gamma = 4500`: `a* = 5/6`, `T0_max = ln 2 / 12`) in "
+        "`tests/test_bounds.py`. The periodic drop-out of Sec. IV has `a = 0.1`, `T0 = 0.18 s` "
+        "(`bounds.dropout_T0_a`).",
+    )
+
+
+def cells(summary: dict) -> dict:
+    """``(suite, policy) -> summary`` from compare's ``summary.json``."""
+    return {
+        (suite, policy): cell
+        for suite, by_policy in summary["results"].items()
+        for policy, cell in by_policy.items()
+    }
+
+
+def findings(grid: dict, suites: list[str]) -> list[str]:
+    """Checked statements about the grid (each says whether it holds)."""
+    out = []
+    for suite in suites:
+        ref, orc = grid.get((suite, "reference")), grid.get((suite, "oracle"))
+        if ref and orc:
+            holds = (
+                orc["collision_rate"] <= ref["collision_rate"]
+                and orc["mean_cost"] <= ref["mean_cost"] + 1e-9
+            )
+            out.append(
+                f"- `{suite}`: oracle collision {orc['collision_rate']:.2f} / danger "
+                f"{orc['mean_cost']:.2f} s vs reference {ref['collision_rate']:.2f} / "
+                f"{ref['mean_cost']:.2f} s: the oracle is "
+                f"{'at least as safe' if holds else 'NOT at least as safe'}."
+            )
+    naive = grid.get(("paper", "naive"))
+    if naive:
+        out.append(
+            f"- `paper`: naive collision rate {naive['collision_rate']:.2f} (a lower bound must collide)."
+        )
+    for suite in suites:
+        rnd = grid.get((suite, "random"))
+        others = [c for (s, p), c in grid.items() if s == suite and p != "random"]
+        if rnd and others:
+            worst = all(rnd["success_rate"] <= c["success_rate"] for c in others)
+            out.append(
+                f"- `{suite}`: random success {rnd['success_rate']:.2f}, "
+                f"{'the lowest' if worst else 'NOT the lowest'}; it collides less often than `naive` "
+                "because it mostly dithers near the start and times out."
+            )
+    return out
+
+
+def grid_block(result: dict | None) -> str:
+    """The report's grid, from :data:`GRID_RESULT`: the comparison table (``compare``'s own
+    :func:`~baselines.commands.compare.markdown_table` of the committed rows), the learned agents
+    over their seeds where the grid has them, and the checked orderings; or a line saying how to
+    measure it."""
+    if result is None:
+        return block(
+            "grid", "Not measured yet: `python scripts/make_report.py --episodes 30 --workers 2`."
+        )
+    from baselines.commands.compare import markdown_table
+    from baselines.harness.aggregate import seeds_table
+
+    summary = result["summary"]
+    text = markdown_table(summary["table"])
+    if result["aggregate"] is not None:
+        text += "\nLearned agents over their training seeds:\n\n" + seeds_table(result["aggregate"])
+    orderings = "\n".join(findings(cells(summary), summary["suites"]))
+    return block("grid", f"{text}\n### Checked orderings\n\n{orderings}")
+
+
 def learned_seeds_section(data: dict, figure: str) -> str:
     """The block of the learned agents over their training seeds (``figure``: the performance
     profile's path from the file the block goes into)."""
@@ -363,6 +464,16 @@ BLOCKS = (
         (REPRODUCING_PAGE, REPORT),
         *markers("switching table"),
         lambda path: switching_block({k: load(path) for k, (path, _) in SWITCHING_RUNS.items()}),
+    ),
+    (
+        (REPRODUCING_PAGE,),
+        *markers("bounds findings"),
+        lambda path: bounds_block(load(BOUNDS_RESULT)),
+    ),
+    (
+        (REPORT,),
+        *markers("grid"),
+        lambda path: grid_block(load(GRID_RESULT) if GRID_RESULT.is_file() else None),
     ),
     (
         (REPRODUCING_PAGE,),

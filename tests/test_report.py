@@ -4,6 +4,7 @@ numbers in them)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -58,3 +59,42 @@ def test_sec4_and_switching_blocks_render_the_numbers_they_are_given(report):
     }
     table = report.switching_block({"1 ms": study})
     assert "| 1 ms | 20 | 1.5 / 3 | 1 | 0 |" in table
+
+
+def test_committed_bounds_figures_are_what_the_bounds_module_computes(report):
+    """docs/results/bounds.json is arithmetic on the env's limits: it must equal a fresh
+    computation (a changed bound or limit fails here until ``--bounds`` is rerun)."""
+    from baselines.agents.reference.agent import GAINS
+    from baselines.agents.reference.bounds import vacuity_figures
+    from baselines.agents.settings import AgentSettings
+    from vision_avoid_env.config import make_config
+
+    settings = AgentSettings.from_env_config(make_config())
+    robot, task = settings.robot, settings.task
+    fresh = vacuity_figures(GAINS, robot.v_max, robot.r_max, task.l_min, task.l_max)
+    assert json.loads(json.dumps(fresh)) == report.load(report.BOUNDS_RESULT)
+    text = report.bounds_block(fresh)
+    for piece in ("is 30 rad/s", "camera-20hz gains: 117", "`|omega| <= 4 rad/s`",
+                  "`xi_1 / alpha_1 = 121 >= V_Omega = 64` at `v_max = 2 m/s`",
+                  "27 against 16 at 1 m/s", "`Gamma > 11281`"):  # fmt: skip
+        assert piece in text, piece
+
+
+def test_grid_block_renders_compares_table_and_the_checked_orderings(report, tmp_path):
+    """A tiny real grid: the block made from the committed form of ``compare``'s output (its
+    ``summary.json``) holds exactly the table ``compare`` printed, then the orderings."""
+    from baselines.commands import cli
+
+    out = tmp_path / "cmp"
+    argv = ["compare", "--agents", "naive,random,oracle", "--suites", "paper",
+            "--episodes", "2", "--out", str(out)]  # fmt: skip
+    assert cli.main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [row["policy"] for row in summary["table"]] == ["naive", "random", "oracle"]
+    text = report.grid_block({"episodes": 2, "summary": summary, "aggregate": None})
+    begin, end = report.markers("grid")
+    assert text.startswith(begin + "\n" + (out / "table.md").read_text()) and text.endswith(end)
+    assert "- `paper`: naive collision rate 1.00 (a lower bound must collide)." in text
+    assert "- `paper`: random success 0.00, the lowest;" in text
+    missing = report.grid_block(None)
+    assert "Not measured yet" in missing and "make_report.py --episodes" in missing

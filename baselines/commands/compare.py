@@ -7,9 +7,10 @@ Example::
 Writes, under ``--out``: ``runs/<suite>/<agent>/`` for every cell (the same files as ``evaluate``,
 with the trajectory of episode 0 that the gallery draws), ``table.md`` and ``table.csv`` (one row per
 cell, rates and means with 95% intervals; the column ``policy`` names the agent), ``summary.json``
-(every cell's summary) and the plots of :mod:`baselines.harness.plots`: ``rates.png``,
-``tradeoff.png`` (when danger-radius variants are in the grid), ``gallery_<suite>.png`` (first
-episode of each agent) and ``estimator_error.png`` (when an agent reports estimates). Every cell
+(every cell's summary, and under ``table`` the rows of the first table of ``table.md``) and the
+plots of :mod:`baselines.harness.plots`: ``rates.png``, ``tradeoff.png`` (when danger-radius
+variants are in the grid), ``gallery_<suite>.png`` (first episode of each agent) and
+``estimator_error.png`` (when an agent reports estimates). Every cell
 and the top level commit as a whole (``manifest.json`` written last, see
 :mod:`baselines.harness.io`); one run at a time writes into ``--out``, and its episode cache
 ``.episodes/`` is removed once everything is committed. It prints the Markdown table. Defaults:
@@ -157,11 +158,12 @@ def _fmt(value, digits: int = 3) -> str:
     return f"{value:.{digits}f}"
 
 
-def _with_ci(summary: dict, key: str, digits: int = 2) -> str:
-    value = summary[key]
+def _with_ci(row: dict, key: str, digits: int = 2) -> str:
+    """``row[key]`` with its interval ``row[key_low], row[key_high]`` (a :func:`table_rows` row)."""
+    value = row[key]
     if value is None or not math.isfinite(value):
         return "-"
-    low, high = summary["ci"][key]
+    low, high = row[f"{key}_low"], row[f"{key}_high"]
     return f"{value:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
@@ -202,8 +204,9 @@ def table_columns() -> list[str]:
     return cols + ["median_size_error", "median_range_error"]
 
 
-def markdown_table(evaluations) -> str:
-    """The comparison as a Markdown table (95% intervals in brackets)."""
+def markdown_table(rows: list[dict]) -> str:
+    """The comparison as a Markdown table (95% intervals in brackets), from :func:`table_rows`
+    rows (``table`` of ``summary.json``, so a committed grid renders the same table)."""
     header = [
         "suite",
         "policy",
@@ -223,26 +226,24 @@ def markdown_table(evaluations) -> str:
         "range err",
     ]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for e in evaluations:
-        s = e.summary()
-        size_err, range_err = _estimation_errors(e)
+    for row in rows:
         cells = [
-            s["suite"],
-            s["policy"],
-            str(s["episodes"]),
-            _with_ci(s, "success_rate"),
-            _with_ci(s, "collision_rate"),
-            _with_ci(s, "timeout_rate"),
-            _with_ci(s, "mean_cost"),
-            _with_ci(s, "mean_min_clearance"),
-            _fmt(s["worst_min_clearance"], 2),
-            _fmt(s["mean_path_length_ratio"]),
-            _with_ci(s, "mean_spl"),
-            _with_ci(s, "mean_safe_spl"),
-            _fmt(s["mean_time_to_goal"], 1),
-            _fmt(s["policy_ms_per_step"]),
-            _fmt(size_err),
-            _fmt(range_err),
+            row["suite"],
+            row["policy"],
+            str(row["episodes"]),
+            _with_ci(row, "success_rate"),
+            _with_ci(row, "collision_rate"),
+            _with_ci(row, "timeout_rate"),
+            _with_ci(row, "mean_cost"),
+            _with_ci(row, "mean_min_clearance"),
+            _fmt(row["worst_min_clearance"], 2),
+            _fmt(row["mean_path_length_ratio"]),
+            _with_ci(row, "mean_spl"),
+            _with_ci(row, "mean_safe_spl"),
+            _fmt(row["mean_time_to_goal"], 1),
+            _fmt(row["policy_ms_per_step"]),
+            _fmt(row["median_size_error"]),
+            _fmt(row["median_range_error"]),
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
@@ -321,7 +322,8 @@ def write_comparison(
         for e in evaluations
         if per_seed or AGENTS.get(e.agent) is None or AGENTS[e.agent].family != "learned"
     ]
-    table = markdown_table(shown)
+    rows = table_rows(evaluations)
+    table = markdown_table([row for row, e in zip(rows, evaluations) if e in shown])
     extra = []
     if groups:
         beside = [a for a in BESIDE if a in agents]
@@ -334,7 +336,7 @@ def write_comparison(
             "aggregate.json",
             write_png(out / "performance_profile.png", performance_profile_figure(scores)).name,
         ]
-    write_csv(out / "table.csv", table_rows(evaluations), table_columns())
+    write_csv(out / "table.csv", rows, table_columns())
     atomic_write_text(out / "table.md", table)
     written = write_plots(out, evaluations)
     write_json(
@@ -346,6 +348,7 @@ def write_comparison(
             "results": {
                 s.name: {e.agent: e.summary() for e in evaluations if e.suite is s} for s in suites
             },
+            "table": [row for row, e in zip(rows, evaluations) if e in shown],
         },
     )
     names = [*cells, "table.csv", "table.md", *(p.name for p in written), *extra, "summary.json"]

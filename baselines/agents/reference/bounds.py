@@ -378,3 +378,55 @@ def dropout_T0_a(s, dt: float, a: float | None = None) -> tuple[float, float]:
     prefix = np.concatenate(([0.0], np.cumsum((lost - a) * dt)))
     t0 = float(np.max(prefix - np.minimum.accumulate(prefix)))
     return t0, float(a)
+
+
+def vacuity_figures(
+    gains: dict, v_max: float, r_max: float, l_min: float, l_max: float, speeds=(2.0, 1.0)
+) -> dict:
+    """The figures that show the guarantees vacuous for the named ``gains`` (name ->
+    :class:`EstimatorGains`), with ``|r| <= r_max``, ``|v'| <= 2 v`` and ``z_min = l_min``:
+
+    - ``tracking_term``: ``gamma_c / sqrt(Gamma)`` (Eq. 29, rad/s) per gains at ``v_max``,
+      against ``omega_max = mu_omega`` (Eq. 19), the most ``|omega|`` can be;
+    - ``theorem1``: per speed in ``speeds`` (the paper's gains, Sec. IV's drop-out ``T0 = 0.18 s``,
+      ``a = 0.1``), ``xi_1 / alpha_1`` against ``V_Omega`` (Eq. 48 needs it below) and the
+      condition :func:`theorem1` names;
+    - ``gamma_needed``: with ``d_omega = 0`` the ratio ``(xi_1 / alpha_1) / V_Omega`` scales as
+      ``1 / sqrt(Gamma)`` whatever ``mu_omega``, so Eq. (48) needs ``Gamma`` above the paper's
+      times that ratio squared.
+    """
+    paper = gains["paper"]
+    mu = mu_omega(v_max, l_min, l_max, l_min)
+    d_om = d_omega(v_max, r_max, 2.0 * v_max, l_min, l_max, l_min)
+    rows = []
+    for v in speeds:
+        mu_v = mu_omega(v, l_min, l_max, l_min)
+        d_v = d_omega(v, r_max, 2.0 * v, l_min, l_max, l_min)
+        res = theorem1(paper, mu_v, d_v, md_bound(paper, mu_v), T0=0.18, a=0.1)
+        rows.append(
+            {
+                "v_max": v,
+                "xi_1_over_alpha_1": res.xi_1 / res.alpha_1,
+                "V_Omega": res.V_Omega,
+                "admissible": res.admissible,
+                "failed_condition": res.failed_condition,
+            }
+        )
+    free = theorem1(paper, mu, 0.0, 1.0)
+    return {
+        "limits": {
+            "v_max": v_max,
+            "r_max": r_max,
+            "a_max": 2.0 * v_max,
+            "l_min": l_min,
+            "l_max": l_max,
+            "z_min": l_min,
+        },  # fmt: skip
+        "omega_max": mu,
+        "d_omega": d_om,
+        "tracking_term": {
+            name: gamma_c(g, mu, d_om) / math.sqrt(g.gamma) for name, g in gains.items()
+        },
+        "theorem1": rows,
+        "gamma_needed": paper.gamma * ((free.xi_1 / free.alpha_1) / free.V_Omega) ** 2,
+    }
