@@ -79,18 +79,20 @@ def test_a_plan_on_a_spread_belief_clears_the_disc_anywhere_along_its_bearing_ra
         assert len(deforms(planner)) == replans, spread
 
 
-def test_spread_discs_cover_the_ray_and_keep_the_estimate_and_the_robot_outside():
-    from baselines.agents.reference.planner import SPREAD_SPACING, spread_discs
+def test_spread_discs_cover_the_ray_and_keep_the_robot_outside():
+    from baselines.agents.reference.planner import INSIDE_MARGIN, SPREAD_SPACING, spread_discs
 
-    beliefs = {"a": Belief(np.array([6.0, 0.0]), 2.0, True, 0.0, (0.5, 1.5)),
+    beliefs = {"a": Belief(np.array([6.0, 0.0]), 3.0, True, 0.0, (0.5, 1.5)),
                "b": Belief(np.array([0.0, 9.0]), 1.0, False, 0.0)}  # fmt: skip
-    discs = [(6.0, 0.0, 2.0), (0.0, 9.0, 1.0)]
-    centres, radii, owner = spread_discs(beliefs, discs, 0.0, 0.0)
-    assert owner.tolist().count(1) == 1 and centres[owner == 1].tolist() == [[0.0, 9.0]]
+    discs = [(6.0, 0.0, 3.0), (0.0, 9.0, 1.0)]
+    centres, radii, owner, own = spread_discs(beliefs, discs, 0.0, 0.0)
+    assert centres[owner == 1].tolist() == [[0.0, 9.0]] and own[owner == 1].all()
+    assert centres[own & (owner == 0)].tolist() == [[6.0, 0.0]]
     ray = centres[owner == 0]
-    assert [6.0, 0.0] in ray.tolist() and ray[:, 0].min() == 3.0 and ray[:, 0].max() == 9.0
-    assert np.all(np.diff(np.sort(ray[:, 0])) <= SPREAD_SPACING * 2.0 + 1e-12)
-    assert np.all(np.hypot(*ray.T) - radii[owner == 0] >= 0.3 - 1e-12)  # the robot stays outside
+    assert np.all(ray[:, 1] == 0.0) and ray[:, 0].min() == 3.0 and ray[:, 0].max() == 9.0
+    assert np.all(np.diff(np.sort(ray[:, 0])) <= SPREAD_SPACING * 3.0 + 1e-12)
+    clear = np.hypot(*ray.T) - radii[owner == 0]
+    assert np.all(clear >= INSIDE_MARGIN - 1e-12) and clear.min() == pytest.approx(INSIDE_MARGIN)
 
 
 def test_a_remembered_obstacle_is_seen_again_within_the_subtended_angle():

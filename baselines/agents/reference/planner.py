@@ -14,7 +14,8 @@ odometry pose, and returns the speed and yaw rate to command. Per frame:
    the window's end, so the path stays continuous (Remark 2). A failed deformation is logged and its
    best iterate is used only if it clears the discs better than the current path; retries wait
    ``retry_interval``. Where the discs inflated by ``hysteresis`` leave no passage (the deformation
-   fails), the discs themselves are planned on. Re-planning is event-driven with hysteresis
+   fails), the discs themselves are planned on; where the spread discs (below) leave none, the
+   estimates alone are. Re-planning is event-driven with hysteresis
    (:meth:`Planner.replan_due`): an obstacle the current plan was not made for deforms the path as
    soon as the criterion fires for it. The deformation clears ``R_d_hat + hysteresis``, so for an
    obstacle the plan was made for the criterion fires again only once its estimate moved more than
@@ -162,25 +163,30 @@ def planning_discs(beliefs: dict, x: float, y: float) -> list[tuple[float, float
 
 def spread_discs(
     beliefs: dict, discs: list, x: float, y: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The discs a deformation clears: each believed disc (:func:`planning_discs`) repeated along
     its bearing ray from the robot at ``(x, y)`` over the belief's ``spread`` (centres at
     ``p + lam (P - p)`` for ``lam`` in ``[lo, hi]``, at most ``SPREAD_SPACING`` radii apart, the
-    estimate's own among them), each shrunk as in :func:`planning_discs` where the robot is inside.
+    believed disc among them), each shrunk as in :func:`planning_discs` where the robot is inside.
 
-    Returns centres (k, 2), radii (k,) and the index of the believed disc each belongs to (k,).
+    Returns centres (k, 2), radii (k,), the index of the believed disc each belongs to (k,) and
+    whether it is the believed disc itself (k,).
     """
-    centres, radii, owner = [], [], []
+    centres, radii, owner, own = [], [], [], []
     for i, (belief, (cx, cy, r)) in enumerate(zip(beliefs.values(), discs)):
         lo, hi = belief.spread
         reach = math.hypot(cx - x, cy - y)
         n = math.ceil((hi - lo) * reach / (SPREAD_SPACING * r))
         for lam in sorted({1.0, *(lo + (hi - lo) * k / max(n, 1) for k in range(n + 1))}):
-            px, py = x + lam * (cx - x), y + lam * (cy - y)
-            centres.append((cx, cy) if lam == 1.0 else (px, py))
-            radii.append(r if lam == 1.0 else min(r, max(lam * reach - INSIDE_MARGIN, 1e-3)))
+            if lam == 1.0:
+                centres.append((cx, cy))
+                radii.append(r)
+            else:
+                centres.append((x + lam * (cx - x), y + lam * (cy - y)))
+                radii.append(min(r, max(lam * reach - INSIDE_MARGIN, 1e-3)))
             owner.append(i)
-    return np.array(centres), np.array(radii), np.array(owner)
+            own.append(lam == 1.0)
+    return np.array(centres), np.array(radii), np.array(owner), np.array(own)
 
 
 def _disc_arrays(discs: list) -> tuple[np.ndarray, np.ndarray]:
@@ -247,26 +253,38 @@ class Planner:
             return
         if not self.replan_due(t, keys, discs, entered):
             return
-        centres, r_d, owner = spread_discs(beliefs, discs, x, y)
-        violated = np.array(entered)
-        s_robot = self.follower.s
-        for_window = violated[owner]
-        window = choose_window(self.path, s_robot, centres[for_window], r_d[for_window])
-        if window is None:
-            return
+        hysteresis = self.settings.hysteresis
+        centres, r_d, owner, own = spread_discs(beliefs, discs, x, y)
+        violated = np.array(entered)[owner]
         near = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - r_d < self.settings.lookahead
-        self._planned_at = t
+        # The spread discs inflated; where they leave no passage the estimates alone, inflated;
+        # where the gap is too narrow for the hysteresis, the estimates' R_d_hat itself. A failure
+        # keeps the second attempt's best iterate (judged against the current path below).
+        attempts = [(np.ones_like(own), hysteresis), (own, hysteresis), (own, 0.0)]
+        if own.all():
+            del attempts[1]
+        tried = []
         t0 = time.perf_counter()
-        inflated = r_d[near] + self.settings.hysteresis
-        result = deform_path(
-            self.path, *window, centres[near], inflated, **self.settings.deformation
-        )
-        if not result.converged:  # a gap too narrow for the hysteresis: plan on R_d_hat itself
-            bare = deform_path(
-                self.path, *window, centres[near], r_d[near], **self.settings.deformation
+        for discs_used, extra in attempts:
+            entered_used = violated & discs_used
+            window = choose_window(
+                self.path, self.follower.s, centres[entered_used], r_d[entered_used]
             )
-            if bare.converged:
-                result, inflated = bare, r_d[near]
+            if window is None:
+                continue
+            keep = near & discs_used
+            radii = r_d[keep] + extra
+            result = deform_path(
+                self.path, *window, centres[keep], radii, **self.settings.deformation
+            )
+            tried.append((result, window, keep, radii))
+            if result.converged:
+                break
+        else:
+            if not tried:
+                return
+            result, window, keep, radii = tried[min(len(attempts) - 2, len(tried) - 1)]
+        self._planned_at = t
         self.replan_time += time.perf_counter() - t0
         event = {
             "t": t,
@@ -274,9 +292,9 @@ class Planner:
             "iterations": result.iterations,
             "wall_time": result.wall_time,
             "min_margin": result.min_margin,
-            "obstacles": [keys[i] for i in np.flatnonzero(violated)],
+            "obstacles": [keys[i] for i in np.flatnonzero(entered)],
         }
-        current_margin = _margin(self.path, window, centres[near], inflated)
+        current_margin = _margin(self.path, window, centres[keep], radii)
         if result.converged or result.min_margin > current_margin + 1e-3:
             self._switch(result.path, x, y, psi)
             self.deformed_for |= set(event["obstacles"])
