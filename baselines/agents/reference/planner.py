@@ -14,8 +14,8 @@ odometry pose, and returns the speed and yaw rate to command. Per frame:
    the window's end, so the path stays continuous (Remark 2). A failed deformation is logged and its
    best iterate is used only if it clears the discs better than the current path; retries wait
    ``retry_interval``. Where the discs inflated by ``hysteresis`` leave no passage (the deformation
-   fails), the discs themselves are planned on; where the spread discs (below) leave none, the
-   estimates alone are. Re-planning is event-driven with hysteresis
+   fails), the discs themselves are planned on; where the spread discs (below) leave none either,
+   the estimates alone are. Re-planning is event-driven with hysteresis
    (:meth:`Planner.replan_due`): an obstacle the current plan was not made for deforms the path as
    soon as the criterion fires for it. The deformation clears ``R_d_hat + hysteresis``, so for an
    obstacle the plan was made for the criterion fires again only once its estimate moved more than
@@ -257,12 +257,13 @@ class Planner:
         centres, r_d, owner, own = spread_discs(beliefs, discs, x, y)
         violated = np.array(entered)[owner]
         near = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - r_d < self.settings.lookahead
-        # The spread discs inflated; where they leave no passage the estimates alone, inflated;
-        # where the gap is too narrow for the hysteresis, the estimates' R_d_hat itself. A failure
-        # keeps the second attempt's best iterate (judged against the current path below).
-        attempts = [(np.ones_like(own), hysteresis), (own, hysteresis), (own, 0.0)]
+        # Inflated by the hysteresis, then (a gap too narrow for it) not: the spread discs, then
+        # (where they leave no passage) the estimates alone. A failure keeps the first attempt's
+        # best iterate (judged against the current path below).
+        every = np.ones_like(own)
+        attempts = [(every, hysteresis), (every, 0.0), (own, hysteresis), (own, 0.0)]
         if own.all():
-            del attempts[1]
+            del attempts[2:]
         tried = []
         t0 = time.perf_counter()
         for discs_used, extra in attempts:
@@ -283,7 +284,7 @@ class Planner:
         else:
             if not tried:
                 return
-            result, window, keep, radii = tried[min(len(attempts) - 2, len(tried) - 1)]
+            result, window, keep, radii = tried[0]
         self._planned_at = t
         self.replan_time += time.perf_counter() - t0
         event = {
