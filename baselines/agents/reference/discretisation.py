@@ -28,17 +28,27 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 from scipy.linalg import expm
 
-if TYPE_CHECKING:
-    from .estimator import EstimatorGains
+
+class FrameGains(Protocol):
+    """What the frame model reads of the estimator's gains
+    (:class:`~baselines.agents.reference.estimator.EstimatorGains` has it; hashable, for the
+    cache): ``a_m`` of ``A_m`` and ``p`` of ``P`` (Eq. 21), ``gamma`` (Eq. 22), ``c`` of the
+    low-pass filter (Eq. 24). A protocol rather than an import, so that the estimator imports
+    this module and not the other way round."""
+
+    a_m: float
+    gamma: float
+    c: float
+    p: float
 
 
 @functools.lru_cache(maxsize=32)
-def zoh_transition(gains: EstimatorGains, dt: float) -> np.ndarray:
+def zoh_transition(gains: FrameGains, dt: float) -> np.ndarray:
     """Exact one-frame transition of one axis of Eqs. (21)-(24), for ``s = 0`` and ``s = 1``.
 
     Per axis the state is ``w = [x_tilde, omega_hat, omega_e, phi]`` (``phi`` constant over the
@@ -71,7 +81,7 @@ def zoh_transition(gains: EstimatorGains, dt: float) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=32)
-def reacquisition_gain(gains: EstimatorGains, dt: float) -> float:
+def reacquisition_gain(gains: FrameGains, dt: float) -> float:
     """``kappa`` of the re-acquisition rule ``x_hat = x + kappa (omega_hat + phi) dt``.
 
     The note under Eq. (34) sets ``x_hat(t_i) = x(t_i)`` on re-acquisition: restart the closed
@@ -94,7 +104,7 @@ def reacquisition_gain(gains: EstimatorGains, dt: float) -> float:
 
 
 @functools.lru_cache(maxsize=32)
-def hold_gain(gains: EstimatorGains, dt: float) -> float:
+def hold_gain(gains: FrameGains, dt: float) -> float:
     """``omega_e`` at the frame ends over ``omega`` on the held-measurement orbit of a constant
     ``omega`` (``phi = 0``): the factor by which the zero-order hold biases Eq. (25)'s numerator.
 
