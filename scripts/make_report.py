@@ -248,6 +248,7 @@ def main(argv=None) -> int:
             str(args.workers),
             "--out",
             str(args.work / "compare"),
+            "--resume",  # a killed run goes on; episodes whose inputs changed are rerun
         ],
         ["estimators", "--out", str(args.work / "estimators")],
         ["reproduce", "--out", str(args.work / "reproduce")],
@@ -340,7 +341,8 @@ Deformations and reverts per obstacle over noise seeds:
 ![Fig. 3](figures/fig3.png)
 """
     atomic_write_text(REPORT, generated_text(REPORT, report))
-    print(f"wrote docs/REPORT.md ({wall:.0f} s)")
+    write_generated_blocks()  # the results this run rewrote (Sec. IV) also appear in other pages
+    print(f"wrote docs/REPORT.md and the generated blocks ({wall:.0f} s)")
     return 0
 
 
