@@ -60,6 +60,20 @@ def test_iqm_is_the_mean_of_the_middle_half_and_one_run_has_no_spread():
     assert aggregate_runs({"a": [0.1, 0.5, 0.9]}) == aggregate_runs({"a": [0.1, 0.5, 0.9]})
 
 
+def test_an_interval_depends_on_its_own_scores_alone():
+    """rliable resamples from NumPy's global generator: what ran before, and what is aggregated
+    beside, must not move an interval (the headline table's rows once changed with test order)."""
+    scores = [0.31, 0.52, 0.55, 0.58, 0.64, 0.66, 0.71, 0.93]
+    alone = aggregate_runs({"a": scores})["a"]
+    np.random.seed(12345)  # noqa: NPY002 (another user of the global generator)
+    np.random.random(7)  # noqa: NPY002
+    state = np.random.get_state()  # noqa: NPY002
+    assert aggregate_runs({"a": scores})["a"] == alone
+    assert aggregate_runs({"b": [0.2, 0.9, 0.4, 0.6], "a": scores})["a"] == alone
+    after = np.random.get_state()  # noqa: NPY002
+    assert after[0] == state[0] and np.array_equal(after[1], state[1])  # and left it as it was
+
+
 @needs_ppo
 def test_a_sweeps_seeds_ship_under_seeds_load_and_group(tmp_path, capsys):
     models = tmp_path / "models"

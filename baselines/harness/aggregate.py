@@ -10,7 +10,8 @@ algorithm's runs this module reports
   mean,
 * each with a 95% stratified bootstrap interval over the runs (rliable's
   ``get_interval_estimates``, percentile method, :data:`REPS` resamples from a fixed seed, so the
-  numbers are a deterministic function of the scores); one run gives the point itself,
+  numbers are a deterministic function of the algorithm's own scores, whatever else is aggregated
+  beside it or ran before it in the process); one run gives the point itself,
 * the performance profile (the fraction of runs whose score exceeds ``tau``, for ``tau`` in [0, 1])
   with its bootstrap band: :func:`performance_profile_figure`.
 
@@ -22,7 +23,8 @@ without it :func:`aggregate_runs` is a one-line error saying how to install it.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -48,25 +50,37 @@ def _rliable():
     return library, metrics
 
 
+@contextmanager
+def _seeded_bootstrap() -> Iterator[None]:
+    """rliable's bootstraps draw their resamples from NumPy's global generator (its
+    ``StratifiedBootstrap.update_indices`` calls ``np.random.choice`` and ignores the
+    ``random_state`` it is given): seed that generator with :data:`BOOTSTRAP_SEED` for the block
+    and put it back as it was, so an interval depends on its scores alone."""
+    state = np.random.get_state()  # noqa: NPY002
+    np.random.seed(BOOTSTRAP_SEED)  # noqa: NPY002
+    try:
+        with warnings.catch_warnings():  # arch deprecates the RandomState that rliable passes on
+            warnings.simplefilter("ignore", FutureWarning)
+            yield
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
 def aggregate_runs(scores: Mapping[str, Sequence[float]], reps: int = REPS) -> dict[str, dict]:
-    """Algorithm -> ``{"runs", "iqm", "iqm_ci", "mean", "mean_ci"}`` of its runs' ``scores``."""
+    """Algorithm -> ``{"runs", "iqm", "iqm_ci", "mean", "mean_ci"}`` of its runs' ``scores``; each
+    algorithm is bootstrapped on its own from the fixed seed (:func:`_seeded_bootstrap`)."""
     library, metrics = _rliable()
 
     def iqm_and_mean(x):
         return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
 
-    score_dict = {a: np.asarray(v, dtype=float).reshape(-1, 1) for a, v in scores.items()}
-    with warnings.catch_warnings():  # arch deprecates the RandomState that rliable passes on
-        warnings.simplefilter("ignore", FutureWarning)
-        points, intervals = library.get_interval_estimates(
-            score_dict,
-            iqm_and_mean,
-            reps=reps,
-            confidence_interval_size=CONFIDENCE,
-            random_state=np.random.RandomState(BOOTSTRAP_SEED),
-        )
     out = {}
-    for algo, runs in score_dict.items():
+    for algo, values in scores.items():
+        runs = np.asarray(values, dtype=float).reshape(-1, 1)
+        with _seeded_bootstrap():
+            points, intervals = library.get_interval_estimates(
+                {algo: runs}, iqm_and_mean, reps=reps, confidence_interval_size=CONFIDENCE
+            )
         (iqm, mean), ci = points[algo], np.asarray(intervals[algo], dtype=float)
         if runs.shape[0] == 1:  # one run: no spread to resample
             ci = np.array([[iqm, mean], [iqm, mean]])
@@ -112,16 +126,8 @@ def performance_profile_figure(scores: Mapping[str, np.ndarray], reps: int = REP
 
     score_dict = {a: np.atleast_2d(np.asarray(v, dtype=float)) for a, v in scores.items()}
     taus = np.linspace(0.0, 1.0, 41)
-    # rliable's profile bootstrap takes no generator and draws from numpy's global one: seeded for
-    # a deterministic figure, and put back as it was.
-    state = np.random.get_state()  # noqa: NPY002
-    np.random.seed(BOOTSTRAP_SEED)  # noqa: NPY002
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)
-            profiles, cis = library.create_performance_profile(score_dict, taus, reps=reps)
-    finally:
-        np.random.set_state(state)  # noqa: NPY002
+    with _seeded_bootstrap():  # (rliable's profile bootstrap draws from the global generator too)
+        profiles, cis = library.create_performance_profile(score_dict, taus, reps=reps)
     colors = dict(zip(score_dict, plt.cm.tab10.colors))
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     plot_utils.plot_performance_profiles(
