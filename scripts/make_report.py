@@ -79,7 +79,11 @@ LEVELS_TABLE_AGENTS = (
     "sac",
     "td3",
     "recurrent-ppo",
+    "recurrent-ppo@seed-1",
+    "recurrent-ppo@seed-2",
     "ppo-hybrid",
+    "ppo-hybrid@seed-1",
+    "ppo-hybrid@seed-2",
     "ppo-hybrid-level2",
 )
 LEVELS_TABLE_EPISODES = 40
