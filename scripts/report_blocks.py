@@ -369,8 +369,8 @@ def fault_campaign_block(runs: dict[str, dict]) -> str:
         )
     return block(
         "fault campaign",
-        "Run as `FAULT_CAMPAIGN=E,T FAULT_CAMPAIGN_SUMMARY=FILE pytest -m slow -k fault_campaign "
-        "tests/test_reliability.py`:\n\n" + "\n".join(lines),
+        "Run as `FAULT_CAMPAIGN=E,T FAULT_CAMPAIGN_SUMMARY=FILE pytest -m slow "
+        "tests/test_fault_campaign.py`:\n\n" + "\n".join(lines),
     )
 
 

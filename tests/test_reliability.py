@@ -1,7 +1,6 @@
 """Nothing lost, nothing stale, nothing harmed: safe writes, result folders that commit as a whole,
 resume keyed on content, one writer per run folder, bounded config parsing, clean shutdown."""
 
-import csv
 import json
 import os
 import signal
@@ -13,12 +12,12 @@ import time
 from pathlib import Path
 
 import pytest
+from processes import alive, children, cli, wait_for
 from test_training_resume import interrupt_at  # (one SB3 stop callback for both files)
 
 import baselines.harness.backends as backends
 import baselines.harness.evaluation as evaluation
 from baselines.commands.cli import main
-from baselines.errors import FileError
 from baselines.harness import io as results_io
 from baselines.harness.backends import WorkerError
 from baselines.harness.evaluation import EpisodeCache, EpisodeTask, run_tasks
@@ -28,56 +27,6 @@ from vision_avoid_env.config import ConfigError, read_yaml
 ROOT = Path(__file__).resolve().parents[1]
 EVALUATE = ["evaluate", "--agent", "naive", "--suite", "standard"]
 TASKS = [EpisodeTask("naive", "standard", {}, {}, 10_000_000 + i, i) for i in range(3)]
-
-
-def rows(path):
-    """``episodes.csv`` without its wall-clock column."""
-    with open(path) as fh:
-        return [
-            {k: v for k, v in r.items() if k != "policy_ms_per_step"} for r in csv.DictReader(fh)
-        ]
-
-
-def cli(*args) -> list[str]:
-    return [sys.executable, "-m", "baselines.commands.cli", *args]
-
-
-def children(pid: int) -> set[int]:
-    """Every live descendant of ``pid`` (from /proc)."""
-    parents = {}
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if fields[0] != "Z":
-                parents[int(entry.name)] = int(fields[1])
-    found, frontier = set(), {pid}
-    while frontier:
-        frontier = {p for p, parent in parents.items() if parent in frontier} - found
-        found |= frontier
-    return found
-
-
-def alive(pids) -> set[int]:
-    out = set()
-    for pid in pids:
-        try:
-            if (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z":
-                out.add(pid)
-        except OSError:
-            pass
-    return out
-
-
-def wait_for(condition, timeout=120.0):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 # ---------------------------------------------------------------------------- 3: safe writes
@@ -395,120 +344,6 @@ def test_workers_exit_when_their_parent_is_killed(tmp_path):
     proc.kill()
     proc.wait()
     assert wait_for(lambda: not alive(workers), timeout=10), alive(workers)
-
-
-# ---------------------------------------------------------------------------- the fault campaign
-def _committed(folder) -> bool:
-    try:
-        return bool(check_committed(folder))
-    except FileError:
-        return False
-
-
-def _kill_at_random(cmd, rng, ready, budget_s):
-    """Start ``cmd``, wait until ``ready()`` and then a random moment, kill it by SIGKILL or SIGTERM;
-    return the signal's name (None if it had finished first) and the descendants it had, to check
-    that none outlives it."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    wait_for(lambda: ready() or proc.poll() is not None, timeout=120)
-    time.sleep(rng.uniform(0.0, budget_s))
-    kids = children(proc.pid)
-    sig = rng.choice([signal.SIGKILL, signal.SIGTERM])
-    finished = proc.poll() is not None
-    proc.send_signal(sig)
-    proc.wait(timeout=120)
-    return (None if finished else sig.name), kids
-
-
-#: The fault campaign's size: ``FAULT_CAMPAIGN=5,2`` runs a smaller one.
-CAMPAIGN = tuple(int(n) for n in os.environ.get("FAULT_CAMPAIGN", "50,20").split(","))
-#: Where the campaign writes its summary when set (``docs/results/fault_campaign.json``).
-CAMPAIGN_SUMMARY = os.environ.get("FAULT_CAMPAIGN_SUMMARY")
-#: A campaign training: tiny PPO (FrameStack, VecNormalize), validation and checkpoint every 128.
-CAMPAIGN_TRAINING = {"timesteps": 768, "eval_freq": 128, "checkpoint_freq": 128}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("evaluations, trainings", [CAMPAIGN])
-def test_fault_campaign(tmp_path, evaluations, trainings):
-    """Runs killed (SIGKILL or SIGTERM) at random moments and resumed give the results of an
-    undisturbed run (evaluations: the same ``episodes.csv``; trainings: bit for bit the same final
-    parameters, optimiser state, normalisation statistics and validation curve), commit, and leave
-    no process behind. With ``FAULT_CAMPAIGN_SUMMARY`` set, the counts go to that JSON file."""
-    import random
-
-    from test_training_resume import assert_identical, cli_train, final_state, settings
-
-    tic = time.perf_counter()
-    rng = random.Random(16)
-    kills = {"SIGKILL": 0, "SIGTERM": 0, "finished_before_kill": 0}
-    same = {"evaluations": 0, "trainings": 0}
-    resumed_from_checkpoint = 0
-    base = ["evaluate", "--agent", "reference", "--suite", "standard", "--episodes", "6"]
-    clean = tmp_path / "clean"
-    subprocess.run(
-        cli(*base, "--workers", "2", "--out", str(clean)), check=True, capture_output=True
-    )
-    leftovers = set()
-    for i in range(evaluations):
-        out = tmp_path / f"eval{i}"
-        cmd = cli(*base, "--workers", str(rng.choice([1, 2])), "--out", str(out))
-        sig, kids = _kill_at_random(cmd, rng, lambda o=out: (o / ".episodes").is_dir(), 3.0)
-        kills[sig or "finished_before_kill"] += 1
-        leftovers |= kids
-        if not _committed(out):
-            subprocess.run([*cmd, "--resume"], check=True, capture_output=True, timeout=300)
-        same["evaluations"] += rows(out / "episodes.csv") == rows(clean / "episodes.csv")
-        assert check_committed(out), i
-    references, learn_s = {}, {}
-    for i in range(trainings):
-        vec_env = rng.choice(["dummy", "subproc"])
-        run = settings(tmp_path, "ppo", vec_env=vec_env, **CAMPAIGN_TRAINING)
-        if vec_env not in references:
-            subprocess.run(cli_train(run, tmp_path / vec_env), check=True, capture_output=True)
-            references[vec_env] = final_state(tmp_path / vec_env)
-            record = json.loads((tmp_path / vec_env / "run.json").read_text())
-            learn_s[vec_env] = record["sessions"][0]["wall_s"]
-        out = tmp_path / f"train{i}"
-        cmd = cli_train(run, out)
-        # a random moment of the learning (from run.json's first write to the final model)
-        budget = 1.2 * learn_s[vec_env]
-        sig, kids = _kill_at_random(cmd, rng, lambda o=out: (o / "run.json").is_file(), budget)
-        kills[sig or "finished_before_kill"] += 1
-        leftovers |= kids
-        for _ in range(3):  # killed before run.json: start again; after: resume
-            if _committed(out):
-                break
-            again = [*cmd, "--resume"] if (out / "run.json").is_file() else cmd
-            subprocess.run(again, capture_output=True, timeout=600)
-        record = json.loads((out / "run.json").read_text())
-        assert record["status"] == "complete", i
-        assert check_committed(out) == ["model.zip", "vecnormalize.pkl", "run.json"], i
-        resumed_from_checkpoint += any(s["resumed_from_checkpoint"] for s in record["sessions"])
-        try:
-            assert_identical(references[vec_env], final_state(out))
-            same["trainings"] += 1
-        except AssertionError:
-            pass
-    wait_for(lambda: not alive(leftovers), timeout=15)
-    orphans = len(alive(leftovers))
-    if CAMPAIGN_SUMMARY:
-        summary = {
-            "evaluations": evaluations,
-            "trainings": trainings,
-            "evaluation_unit": " ".join([*base, "--workers 1|2"]),
-            "training_unit": "train --algo ppo (tiny config: FrameStack, VecNormalize, 2 envs), "
-            + ", ".join(f"{k} {v}" for k, v in CAMPAIGN_TRAINING.items())
-            + ", --vec-env dummy|subproc",
-            "kills": kills,
-            "trainings_resumed_from_a_checkpoint": resumed_from_checkpoint,
-            "identical": same,
-            "orphans": orphans,
-            "duration_s": round(time.perf_counter() - tic),
-        }
-        Path(CAMPAIGN_SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
-    assert same == {"evaluations": evaluations, "trainings": trainings}
-    assert orphans == 0, alive(leftovers)
 
 
 # ---------------------------------------------------------------------------- training
