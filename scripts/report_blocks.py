@@ -503,7 +503,7 @@ BLOCKS = (
         HEADLINE_END,
         lambda path: headline_table(load(LEVELS_TABLE)),
     ),
-    ((SPEED_PAGE,), SPEED_BEGIN, SPEED_END, lambda path: speed_table(load(BENCH_RESULT))),
+    ((README, SPEED_PAGE), SPEED_BEGIN, SPEED_END, lambda path: speed_table(load(BENCH_RESULT))),
     ((REPRODUCING_PAGE, REPORT), *markers("sec4 run"), lambda path: sec4_block(load(SEC4_RESULT))),
     (
         (REPRODUCING_PAGE, REPORT),
