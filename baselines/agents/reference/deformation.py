@@ -49,11 +49,13 @@ Choices where the paper is silent (docs/conventions.md, section 4):
   ``max_displacement / 2**max_backtracks`` while the slope is not negligible) and ``iteration_cap``.
 
 Cost. The arrays of one iteration have a hundred or so entries, so the fixed cost of each numpy
-call (about a microsecond) dominates: the iteration is written with few calls (one running sum for
-several series, results written in place), ufunc methods (``np.add.accumulate``,
-``np.add.reduce``, ``np.count_nonzero``) instead of the wrappers ``np.cumsum``, ``np.sum``,
-``ndarray.any`` (two to three times their cost at this size), the arcs of an integration reused
-for ``B``, and LAPACK's ``dsyevd`` for the 3 x 3 eigenproblem.
+call (about a microsecond) dominates. The recursions of the input model and the potential with its
+gradient are compiled kernels (numba: :func:`_field_kernel`, :func:`_tie_kernel` and those of
+:mod:`~baselines.agents.reference.input_model`), each written in the order of the NumPy
+expressions it replaced, so a deformation rounds as before; what stays NumPy is written with few
+calls (the products by the sine basis, the sums over the window, which NumPy makes pairwise),
+ufunc methods (``np.add.reduce``) instead of the wrappers ``np.sum`` (two to three times their
+cost at this size), and LAPACK's ``dsyevd`` for the 3 x 3 eigenproblem.
 """
 
 from __future__ import annotations
@@ -63,6 +65,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.linalg.lapack import dsyevd
 
 from vision_avoid_env.paths import Path
@@ -106,18 +109,17 @@ def obstacle_potential_slope(z_bar, r_d_hat, d0: float = D0):
     return _mu_slope(z + d0, 1.0 / (d0 + r_d_hat) ** 2)
 
 
+@njit(cache=True)
 def _mu(z, z_d0, scale):
-    """Eq. (11) from the distance clipped to ``R``, ``z``, with ``z + d0`` and ``(d0 + R)^2``."""
-    mu = 1.0 / z_d0
-    mu += z / scale
-    return mu
+    """Eq. (11) from the distance clipped to ``R``, ``z``, with ``z + d0`` and ``(d0 + R)^2``
+    (numbers or arrays; compiled, so that :func:`_field_kernel` calls it per point)."""
+    return 1.0 / z_d0 + z / scale
 
 
+@njit(cache=True)
 def _mu_slope(z_d0, floor):
     """``d mu / d z_bar`` of Eq. (11) from ``z + d0`` (``z`` clipped to ``R``), ``1/(d0 + R)^2``."""
-    slope = -1.0 / z_d0**2
-    slope += floor
-    return slope
+    return -1.0 / (z_d0 * z_d0) + floor
 
 
 def potential_field(px, py, centres, r_d_hat, d0: float = D0):
@@ -134,24 +136,48 @@ def potential_field(px, py, centres, r_d_hat, d0: float = D0):
     U : shape (N,). grad : shape (N, 2), ``sum_i mu_i'(z_bar_i) (p - P_i) / z_bar_i``; a point exactly
     at a centre has no defined direction and gets zero gradient from that obstacle.
     """
-    centres = np.asarray(centres, dtype=float)
-    offsets = np.stack((px, py), axis=-1).astype(float)[:, None, :] - centres
-    scale = (d0 + r_d_hat) ** 2
-    z = np.hypot(offsets[..., 0], offsets[..., 1])
-    return _field(offsets, z, r_d_hat, d0, scale, 1.0 / scale)
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    scale = np.broadcast_to((d0 + np.asarray(r_d_hat, dtype=float)) ** 2, centres.shape[:1])
+    radius = np.broadcast_to(np.asarray(r_d_hat, dtype=float), centres.shape[:1])
+    px, py = np.asarray(px, dtype=float), np.asarray(py, dtype=float)
+    return _field(px, py, centres, radius, d0, scale, 1.0 / scale)[:2]
 
 
-def _field(offsets, z, r_d_hat, d0: float, scale, floor):
-    """:func:`potential_field` from point-minus-centre ``offsets`` (N, m, 2), their lengths ``z``
-    (N, m), ``scale = (d0 + R)^2`` and ``floor = 1/scale`` (constants of a deformation)."""
-    z_clipped = np.minimum(z, r_d_hat)
-    z_d0 = z_clipped + d0
-    slope = _mu_slope(z_d0, floor)
-    # A point at a centre has no direction: it gets no gradient from that obstacle (1/inf).
-    positive = np.minimum.reduce(z, axis=None, initial=np.inf) > 0.0
-    slope /= z if positive else np.where(z > 0.0, z, np.inf)
-    grad = np.add.reduce(slope[..., None] * offsets, axis=1)
-    return np.add.reduce(_mu(z_clipped, z_d0, scale), axis=1), grad
+def _field(px, py, centres, radius, d0: float, scale, floor):
+    """:func:`potential_field` at points ``(px, py)`` (N,) from the discs' ``radius``,
+    ``scale = (d0 + R)^2`` and ``floor = 1/scale`` (m,) (constants of a deformation), with the
+    smallest ``z_bar - R`` (the margin)."""
+    mu = np.empty((px.size, centres.shape[0]))
+    grad = np.empty((px.size, 2))
+    margin = _field_kernel(px, py, centres, radius, d0, scale, floor, mu, grad)
+    # np.add.reduce, not a loop in the kernel: NumPy sums a row pairwise (the rounding kept).
+    return np.add.reduce(mu, axis=1), grad, margin
+
+
+@njit(cache=True)
+def _field_kernel(px, py, centres, radius, d0, scale, floor, mu, grad) -> float:
+    """Eq. (11) per point and disc into ``mu`` (N, m), the gradient (Eq. 12's direction) summed
+    over the discs into ``grad`` (N, 2); returns the smallest ``z_bar - R``."""
+    margin = np.inf
+    for n in range(px.size):
+        gx = gy = 0.0
+        for i in range(centres.shape[0]):
+            ox, oy = px[n] - centres[i, 0], py[n] - centres[i, 1]
+            z = np.hypot(ox, oy)
+            margin = min(margin, z - radius[i])
+            z_clipped = min(z, radius[i])
+            z_d0 = z_clipped + d0
+            slope = _mu_slope(z_d0, floor[i])
+            # A point at a centre has no direction: it gets no gradient from that obstacle (1/inf).
+            slope /= z if z > 0.0 else np.inf
+            if i == 0:
+                gx, gy = slope * ox, slope * oy
+            else:
+                gx += slope * ox
+                gy += slope * oy
+            mu[n, i] = _mu(z_clipped, z_d0, scale[i])
+        grad[n, 0], grad[n, 1] = gx, gy
+    return margin
 
 
 # ---------------------------------------------------------------------------------- deformation
@@ -233,13 +259,12 @@ class _Window:
 
     def evaluate(self, nodes):
         """``Y`` (Eq. 10 less its floor), excess potential and its gradient per node, min margin."""
-        offsets = nodes[:2].T[:, None, :] - self.centres
-        z = np.hypot(offsets[..., 0], offsets[..., 1])
-        excess, grad = _field(offsets, z, self.radius, self.d0, self.scale, self.floor)
+        excess, grad, margin = _field(
+            nodes[0], nodes[1], self.centres, self.radius, self.d0, self.scale, self.floor
+        )
         excess -= self.u_out
         # Trapezoid rule; np.add.reduce is np.sum without its Python wrapper (see the module doc).
         y_total = float(self.h * (np.add.reduce(excess) - 0.5 * (excess[0] + excess[-1])))
-        margin = np.minimum.reduce(z - self.radius, axis=None, initial=np.inf)
         return y_total, grad, float(margin)
 
     def constraint(self, nodes, jac):
@@ -313,22 +338,35 @@ def _tie_broken_centres(nodes, centres, tolerance: float):
     descent has a lateral component and the path goes around on the far side from the centre. Returns
     ``centres`` itself when no centre is that close.
     """
-    squares = nodes[:2].T[:, None, :] - centres  # node minus centre, squared: (N + 1, m, 2)
-    squares *= squares
-    nearest = (squares[..., 0] + squares[..., 1]).argmin(axis=0)
-    out = centres
-    for i, k in enumerate(nearest.tolist()):
-        if k == 0 or k == nodes.shape[1] - 1:
+    out = np.empty_like(centres)
+    return out if _tie_kernel(nodes[0], nodes[1], nodes[2], centres, tolerance, out) else centres
+
+
+@njit(cache=True)
+def _tie_kernel(x, y, psi, centres, tolerance, out) -> bool:
+    """:func:`_tie_broken_centres` into ``out``; whether a centre moved. A centre is compared with
+    its nearest node (the first of equals), unless that is a window end."""
+    moved = False
+    for i in range(centres.shape[0]):
+        px, py = centres[i, 0], centres[i, 1]
+        out[i, 0], out[i, 1] = px, py
+        nearest, k = np.inf, 0
+        for n in range(x.size):
+            dx, dy = x[n] - px, y[n] - py
+            square = dx * dx + dy * dy
+            if square < nearest:
+                nearest, k = square, n
+        if k == 0 or k == x.size - 1:
             continue
-        px, py = centres[i].tolist()
-        xk, yk, psik = nodes[:, k].tolist()
-        c, s = math.cos(psik), math.sin(psik)
-        lateral = -(px - xk) * s + (py - yk) * c
+        c, s = math.cos(psi[k]), math.sin(psi[k])
+        lateral = -(px - x[k]) * s + (py - y[k]) * c
         if abs(lateral) < tolerance:
             side = 1.0 if lateral > _ON_PATH else -1.0
-            out = out.copy() if out is centres else out
-            out[i] += (side * tolerance - lateral) * np.array([-s, c])
-    return out
+            shift = side * tolerance - lateral
+            out[i, 0] += shift * -s
+            out[i, 1] += shift * c
+            moved = True
+    return moved
 
 
 def _obstacles(centres, r_d_hat):

@@ -10,59 +10,54 @@ closed form of :func:`vision_avoid_env.unicycle.arc_step` with ``v = u1``, ``r =
 :func:`end_jacobian` gives the end constraint ``M`` and :func:`adjoint_gradient` the gradient of
 Eq. (10) through the adjoint of the same recursion. :mod:`baselines.agents.reference.deformation` uses
 them to deform a path away from danger discs.
+
+Cost. A deformation calls these a few times per iteration on arrays of a hundred or so steps,
+where the fixed cost of each NumPy call (about a microsecond) dominates. Each recursion is
+therefore one compiled kernel (numba, ``@njit(cache=True)``; ``NUMBA_DISABLE_JIT=1`` runs it as
+plain Python), written step by step in the order of the NumPy expressions it replaced, so that
+it rounds as they did (the products by the sine basis stay NumPy's, in
+:mod:`~baselines.agents.reference.deformation`).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 #: Below this ``|h u2 / 2|`` the arc functions use their series expansions (no 0/0).
 _SMALL_HALF_TURN = 1e-4
 
 
-def _arc_factors(u2, step: float):
-    """Half turn ``h u2 / 2`` per step and ``S = sin(half)/half`` (series near 0).
-
-    Also returns ``half`` made safe to divide by and the mask of small half turns (None when there
-    is none), which :func:`_scale_slope` reuses.
-    """
-    half = (0.5 * step) * np.asarray(u2, dtype=float)
-    small = np.abs(half) < _SMALL_HALF_TURN
-    if not np.count_nonzero(small):
-        return half, np.sin(half) / half, half, None
-    safe = np.where(small, 1.0, half)
-    scale = np.sin(safe) / safe
-    h = half[small]
-    scale[small] = 1.0 - h * h / 6.0
-    return half, scale, safe, small
-
-
-def _scale_slope(half, scale, safe, small):
-    """``dS/dhalf = (cos(half) - S) / half`` per step (series near 0), from :func:`_arc_factors`."""
-    dscale = (np.cos(safe) - scale) / safe
-    if small is not None:
-        h = half[small]
-        dscale[small] = -h / 3.0 + h * (h * h) / 30.0
-    return dscale
+@njit(cache=True)
+def _arc_kernel(x0, y0, psi0, u1, u2, step, nodes, half, scale, c, s, chord):
+    """One exact arc per step (:func:`integrate_arcs`), written into ``nodes`` and the arcs."""
+    nodes[0, 0], nodes[1, 0], nodes[2, 0] = x0, y0, psi0
+    half_step = 0.5 * step
+    for k in range(u2.size):
+        h = half_step * u2[k]
+        half[k] = h
+        # S = sin(half)/half, its series near 0
+        scale[k] = 1.0 - h * h / 6.0 if abs(h) < _SMALL_HALF_TURN else math.sin(h) / h
+        nodes[2, k + 1] = nodes[2, k] + h * 2.0
+        mid = nodes[2, k] + h
+        c[k], s[k] = math.cos(mid), math.sin(mid)
+        chord[k] = u1[k] * step * scale[k]
+        nodes[0, k + 1] = nodes[0, k] + chord[k] * c[k]
+        nodes[1, k + 1] = nodes[1, k] + chord[k] * s[k]
 
 
 def integrate_arcs(x0: float, y0: float, psi0: float, u1, u2, step: float):
-    """:func:`integrate_inputs`, also returning the arcs (:func:`_arc_factors`, the heading's cosine
-    and sine at mid-step, the chords) from which :func:`jacobian_from_arcs` builds ``B``."""
-    half, scale, safe, small = _arc_factors(u2, step)
-    # Each row is the running sum of the start value and the steps' increments (in place).
-    nodes = np.empty((3, half.size + 1))
-    nodes[:, 0] = x0, y0, psi0
-    psi = nodes[2]
-    np.multiply(half, 2.0, out=psi[1:])
-    np.add.accumulate(psi, out=psi)
-    mid = psi[:-1] + half
-    c, s = np.cos(mid), np.sin(mid)
-    chord = u1 * step * scale
-    np.multiply(chord, c, out=nodes[0, 1:])
-    np.multiply(chord, s, out=nodes[1, 1:])
-    np.add.accumulate(nodes[:2], axis=1, out=nodes[:2])
-    return nodes, (half, scale, safe, small, c, s, chord)
+    """:func:`integrate_inputs`, also returning the arcs (half turn ``h u2 / 2`` per step,
+    ``S = sin(half)/half``, the heading's cosine and sine at mid-step, the chords) from which
+    :func:`jacobian_from_arcs` builds ``B``."""
+    u2 = np.asarray(u2, dtype=float)
+    n = u2.size
+    nodes = np.empty((3, n + 1))
+    arcs = np.empty((5, n))
+    _arc_kernel(float(x0), float(y0), float(psi0), u1, u2, float(step), nodes, *arcs)
+    return nodes, arcs
 
 
 def integrate_inputs(x0: float, y0: float, psi0: float, u1, u2, step: float) -> np.ndarray:
@@ -98,25 +93,65 @@ def step_jacobian(nodes, u1, u2, step: float) -> np.ndarray:
     short step they tend to ``h X1`` and ``h X2``.
     """
     u1 = np.asarray(u1, dtype=float)
-    half, scale, safe, small = _arc_factors(u2, step)
-    mid = np.asarray(nodes[2])[:-1] + half
-    arcs = (half, scale, safe, small, np.cos(mid), np.sin(mid), u1 * step * scale)
+    psi = np.asarray(nodes[2], dtype=float)
+    _, arcs = integrate_arcs(0.0, 0.0, psi[0], u1, u2, step)
+    # The arcs' mid-step headings from the given nodes' headings (integrate_arcs starts at psi[0]).
+    arcs[2], arcs[3] = np.cos(psi[:-1] + arcs[0]), np.sin(psi[:-1] + arcs[0])
     return jacobian_from_arcs(u1, step, arcs)
+
+
+@njit(cache=True)
+def _jacobian_kernel(u1, step, half, scale, c, s, chord, jac):
+    """``B`` per step from the arcs (:func:`jacobian_from_arcs`), written into ``jac``."""
+    quarter_square = 0.5 * step * step
+    half_step = 0.5 * step
+    for k in range(u1.size):
+        h = half[k]
+        # dS/dhalf = (cos(half) - S) / half, its series near 0
+        if abs(h) < _SMALL_HALF_TURN:
+            dscale = -h / 3.0 + h * (h * h) / 30.0
+        else:
+            dscale = (math.cos(h) - scale[k]) / h
+        dchord = quarter_square * u1[k] * dscale
+        turn = half_step * chord[k]
+        along = step * scale[k]
+        jac[k, 0, 0] = along * c[k]
+        jac[k, 1, 0] = along * s[k]
+        jac[k, 0, 1] = dchord * c[k] - turn * s[k]
+        jac[k, 1, 1] = dchord * s[k] + turn * c[k]
+        jac[k, 2, 0] = 0.0
+        jac[k, 2, 1] = step
 
 
 def jacobian_from_arcs(u1, step: float, arcs) -> np.ndarray:
     """:func:`step_jacobian` from the arcs of :func:`integrate_arcs`."""
-    half, scale, safe, small, c, s, chord = arcs
-    dchord = 0.5 * step * step * u1 * _scale_slope(half, scale, safe, small)
-    turn = 0.5 * step * chord
     jac = np.empty((u1.size, 3, 2))
-    along = step * scale
-    np.multiply(along, c, out=jac[:, 0, 0])
-    np.multiply(along, s, out=jac[:, 1, 0])
-    np.subtract(dchord * c, turn * s, out=jac[:, 0, 1])
-    np.add(dchord * s, turn * c, out=jac[:, 1, 1])
-    jac[:, 2] = 0.0, step
+    _jacobian_kernel(u1, float(step), *arcs, jac)
     return jac
+
+
+@njit(cache=True)
+def _response_kernel(x, y, jac, nu, eta):
+    """:func:`linear_response` written into ``eta``: the running sums of ``F_x, F_y, F_psi,
+    y_{k+1} F_psi, x_{k+1} F_psi`` carried to each node."""
+    sx = sy = spsi = sy_psi = sx_psi = 0.0
+    eta[0, 0] = eta[0, 1] = eta[0, 2] = 0.0
+    for k in range(nu.shape[0]):
+        fx = jac[k, 0, 0] * nu[k, 0] + jac[k, 0, 1] * nu[k, 1]
+        fy = jac[k, 1, 0] * nu[k, 0] + jac[k, 1, 1] * nu[k, 1]
+        fpsi = jac[k, 2, 0] * nu[k, 0] + jac[k, 2, 1] * nu[k, 1]
+        if k == 0:
+            sx, sy, spsi, sy_psi, sx_psi = fx, fy, fpsi, y[1] * fpsi, x[1] * fpsi
+        else:
+            sx += fx
+            sy += fy
+            spsi += fpsi
+            sy_psi += y[k + 1] * fpsi
+            sx_psi += x[k + 1] * fpsi
+        n = k + 1
+        eta[n, 0] = sx - y[n] * spsi + sy_psi
+        eta[n, 1] = sy + x[n] * spsi - sx_psi
+        eta[n, 2] = spsi
 
 
 def linear_response(nodes, jac, nu) -> np.ndarray:
@@ -130,31 +165,29 @@ def linear_response(nodes, jac, nu) -> np.ndarray:
     Parameters
     ----------
     nodes : ``(x, y, psi)`` of the current path, each (N + 1,). jac : :func:`step_jacobian`, (N, 3, 2).
-    nu : input perturbation per step, (N, 2), or a batch (N, 2, P) (e.g. one column per basis function).
+    nu : input perturbation per step, (N, 2).
 
     Returns
     -------
-    eta : (N + 1, 3) or (N + 1, 3, P).
+    eta : (N + 1, 3).
     """
     nu = np.asarray(nu, dtype=float)
-    extra = (slice(None),) + (None,) * (nu.ndim - 2)
-    x, y = nodes[0][extra], nodes[1][extra]
-    # One running sum for the five the transport needs: F_x, F_y, F_psi, y_{k+1} F_psi, x_{k+1} F_psi.
-    sums = np.empty((nu.shape[0] + 1, 5) + nu.shape[2:])
-    sums[0] = 0.0
-    terms = sums[1:]
-    np.einsum("kij,kj...->ki...", jac, nu, out=terms[:, :3])
-    np.multiply(y[1:], terms[:, 2], out=terms[:, 3])
-    np.multiply(x[1:], terms[:, 2], out=terms[:, 4])
-    np.add.accumulate(terms, axis=0, out=terms)
-    eta = np.empty((nu.shape[0] + 1, 3) + nu.shape[2:])
-    epsi = sums[:, 2]
-    np.subtract(sums[:, 0], y * epsi, out=eta[:, 0])
-    eta[:, 0] += sums[:, 3]
-    np.add(sums[:, 1], x * epsi, out=eta[:, 1])
-    eta[:, 1] -= sums[:, 4]
-    eta[:, 2] = epsi
+    eta = np.empty((nu.shape[0] + 1, 3))
+    _response_kernel(np.asarray(nodes[0]), np.asarray(nodes[1]), jac, nu, eta)
     return eta
+
+
+@njit(cache=True)
+def _end_jacobian_kernel(x, y, jac, out):
+    """:func:`end_jacobian` written into ``out``."""
+    n = jac.shape[0]
+    for k in range(n):
+        for i in range(3):
+            out[i, k, 0] = jac[k, i, 0]
+            out[i, k, 1] = jac[k, i, 1]
+        dpsi = jac[k, 2, 1]
+        out[0, k, 1] -= (y[n] - y[k + 1]) * dpsi
+        out[1, k, 1] += (x[n] - x[k + 1]) * dpsi
 
 
 def end_jacobian(nodes, jac) -> np.ndarray:
@@ -163,11 +196,28 @@ def end_jacobian(nodes, jac) -> np.ndarray:
     The heading of node ``k + 1`` depends on ``u2_k`` only (``B``'s heading row is ``(0, h)``), so
     only the ``u2`` column is carried by the lever arms ``p_N - p_{k+1}``.
     """
-    out = jac.transpose(1, 0, 2).copy()
-    moments = (nodes[:2, -1:] - nodes[:2, 1:]) * jac[:, 2, 1]  # heading change times lever arms
-    out[0, :, 1] -= moments[1]
-    out[1, :, 1] += moments[0]
+    out = np.empty((3,) + jac.shape[:1] + (2,))
+    _end_jacobian_kernel(np.asarray(nodes[0]), np.asarray(nodes[1]), jac, out)
     return out
+
+
+@njit(cache=True)
+def _adjoint_kernel(x, y, jac, force, out):
+    """:func:`adjoint_gradient` written into ``out``: the sums over ``n > k`` of ``force_n`` and
+    its moments ``y_n a_n``, ``x_n b_n``, from the last node back."""
+    n = jac.shape[0]
+    tail_a, tail_b = force[n, 0], force[n, 1]
+    tail_ay, tail_bx = force[n, 0] * y[n], force[n, 1] * x[n]
+    for k in range(n - 1, -1, -1):
+        if k < n - 1:
+            a, b = force[k + 1, 0], force[k + 1, 1]
+            tail_a += a
+            tail_b += b
+            tail_ay += a * y[k + 1]
+            tail_bx += b * x[k + 1]
+        heading = (tail_bx - x[k + 1] * tail_b) - (tail_ay - y[k + 1] * tail_a)
+        for j in range(2):
+            out[k, j] = tail_a * jac[k, 0, j] + tail_b * jac[k, 1, j] + heading * jac[k, 2, j]
 
 
 def adjoint_gradient(nodes, jac, force) -> np.ndarray:
@@ -177,13 +227,8 @@ def adjoint_gradient(nodes, jac, force) -> np.ndarray:
     ``sum_n w_n grad U(p_n) . eta_n`` for ``eta`` = :func:`linear_response` of a perturbation, without
     integrating one response per basis function.
     """
-    x, y = nodes[0], nodes[1]
-    terms = np.empty((x.size, 4))  # force_n and its moments y_n a_n, x_n b_n
-    terms[:, :2] = force
-    np.multiply(force[:, 0], y, out=terms[:, 2])
-    np.multiply(force[:, 1], x, out=terms[:, 3])
-    tails = np.add.accumulate(terms[::-1], axis=0)[-2::-1]  # sums over n > k, for k < N
-    costate = tails[:, :3].copy()  # d/dq_{k+1} of the sum: position, and heading below
-    tail_a, tail_b, tail_ay, tail_bx = tails.T
-    costate[:, 2] = (tail_bx - x[1:] * tail_b) - (tail_ay - y[1:] * tail_a)
-    return np.einsum("ki,kij->kj", costate, jac)
+    out = np.empty((jac.shape[0], 2))
+    _adjoint_kernel(
+        np.asarray(nodes[0]), np.asarray(nodes[1]), jac, np.asarray(force, dtype=float), out
+    )
+    return out
