@@ -47,7 +47,7 @@ def test_a_tree_against_itself_takes_turns_and_acts_the_same(monkeypatch):
     assert result["max_abs_action_difference"] == 0.0
     assert result["frames_per_round"]["base"] == result["frames_per_round"]["new"] > 0
     assert len(result["ratios"]) == 2 and result["ratio"]["min"] <= result["ratio"]["median"]
-    assert result["trees"]["base"]["commit"] == result["trees"]["new"]["commit"]
+    assert result["commits"]["base"] == result["commits"]["new"]
 
 
 def test_script_writes_json_and_refuses_a_folder_that_is_no_checkout(tmp_path, capsys):

@@ -152,9 +152,7 @@ def paired_act_time(
             worker.close()
     ratios = [n / b for n, b in zip(per_round["new"], per_round["base"], strict=True)]
     return {
-        "trees": {
-            name: {"path": str(root), "commit": tree_commit(root)} for name, root in trees.items()
-        },
+        "commits": {name: tree_commit(root) for name, root in trees.items()},
         "episodes": [list(e) for e in episodes],
         "rounds": rounds,
         "chunk": chunk,
