@@ -119,3 +119,35 @@ def test_grid_block_renders_compares_table_and_the_checked_orderings(report, tmp
     assert "- `paper`: random success 0.00, the lowest;" in text
     missing = report.grid_block(None)
     assert "Not measured yet" in missing and "make_report.py --episodes" in missing
+
+
+def test_the_compute_per_frame_block_renders_ratios_and_the_action_difference(report):
+    def result(ratios, base_ms, new_ms, difference=None):
+        return {
+            "commits": {"base": "0123456789abcdef", "new": "fedcba9876543210"},
+            "episodes": [["paper", 1], ["paper", 2], ["dense", 1]],
+            "rounds": len(ratios),
+            "ms_per_frame": {"base": base_ms, "new": new_ms},
+            "ratio": {
+                "median": sorted(ratios)[len(ratios) // 2],
+                "min": min(ratios),
+                "max": max(ratios),
+            },
+            "load_average_1min": [1.25, 2.5],
+            "max_abs_action_difference": difference,
+        }
+
+    paired = result([0.9, 0.8, 1.1], [0.2, 0.3, 0.25], [0.18, 0.24, 0.275])
+    text = report.act_time_block(paired, result([0.5], [0.2], [0.1], 0.0))
+    begin, end = report.markers("compute per frame")
+    assert text.startswith(begin) and text.endswith(end)
+    for piece in (
+        "0.240 ms per frame against 0.250 ms at `0123456`",
+        "**0.90** [0.80, 1.10]",
+        "3 round(s) of 3 episodes per tree (paper, dense; load average 1.2 at the start",
+        "is 0 (the same decisions).",
+    ):
+        assert piece in text, piece
+    assert "(the same decisions)" not in report.act_time_block(
+        paired, result([0.5], [0.2], [0.1], 0.3)
+    )
