@@ -541,9 +541,13 @@ BLOCKS = (
         lambda path: headline_table(load(LEVELS_TABLE)),
     ),
     ((README, SPEED_PAGE), SPEED_BEGIN, SPEED_END, lambda path: speed_table(load(BENCH_RESULT))),
-    ((REPRODUCING_PAGE, REPORT), *markers("sec4 run"), lambda path: sec4_block(load(SEC4_RESULT))),
     (
-        (REPRODUCING_PAGE, REPORT),
+        (README, REPRODUCING_PAGE, REPORT),
+        *markers("sec4 run"),
+        lambda path: sec4_block(load(SEC4_RESULT)),
+    ),
+    (
+        (README, REPRODUCING_PAGE, REPORT),
         *markers("switching table"),
         lambda path: switching_block({k: load(path) for k, (path, _) in SWITCHING_RUNS.items()}),
     ),
@@ -558,7 +562,7 @@ BLOCKS = (
         lambda path: grid_block(load(GRID_RESULT) if GRID_RESULT.is_file() else None),
     ),
     (
-        (REPRODUCING_PAGE,),
+        (README, REPRODUCING_PAGE),
         *markers("discretisation table"),
         lambda path: discretisation_block(load(DISCRETISATION_RESULT)),
     ),
