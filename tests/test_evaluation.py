@@ -403,3 +403,28 @@ def test_an_agent_of_your_own_by_module_and_factory(tmp_path, monkeypatch):
         check_agent("my_pkg.agents:not_callable")
     with pytest.raises(ValueError, match="names no callable agent factory"):
         check_agent("my_pkg.agents:absent")
+
+
+def test_the_compute_per_step_is_the_agents_cpu_time_not_the_wall_clock(tmp_path, monkeypatch):
+    """``policy_ms_per_step`` counts what ``act`` costs, not what the machine's load adds: an agent
+    that waits 5 ms a step (as a preempted one does) costs almost nothing."""
+    package = tmp_path / "waiting_pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "agents.py").write_text(
+        "import time\n\n"
+        "from baselines.agents.trivial import NaiveAgent\n\n\n"
+        "class Waiting(NaiveAgent):\n"
+        "    def act(self, observation):\n"
+        "        time.sleep(0.005)\n"
+        "        return super().act(observation)\n\n\n"
+        "def make(settings, seed=0, **kwargs):\n"
+        "    return Waiting(settings, seed=seed, **kwargs)\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    from vision_avoid_env import make_config
+
+    config = make_config(task={"time_limit_factor": 0.05})
+    result = run_episode("waiting_pkg.agents:make", config, seed=3)
+    assert result.metrics["steps"] >= 10
+    assert result.metrics["policy_ms_per_step"] < 1.0  # wall time: at least 5

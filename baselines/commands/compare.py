@@ -77,7 +77,7 @@ _METRICS = (
     ("mean_safe_spl", "safe SPL"),
     ("mean_time_to_goal", "time to goal s"),
     ("mean_return", "return"),
-    ("policy_ms_per_step", "ms/step"),
+    ("policy_ms_per_step", "CPU ms/step"),
 )
 
 
@@ -221,7 +221,7 @@ def markdown_table(rows: list[dict]) -> str:
         "SPL",
         "safe SPL",
         "time to goal s",
-        "ms/step",
+        "CPU ms/step",
         "size err",
         "range err",
     ]

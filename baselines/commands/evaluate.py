@@ -133,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
         f"collision {format_rate(summary, 'collision_rate')}, "
         f"timeout {format_rate(summary, 'timeout_rate')}, "
         f"danger time {format_rate(summary, 'mean_cost')} s, "
-        f"{summary['policy_ms_per_step']:.3f} ms/step"
+        f"{summary['policy_ms_per_step']:.3f} CPU ms/step"
     )
     print(f"wrote {out / 'episodes.csv'} and {out / 'summary.json'}")
     return 0

@@ -201,9 +201,9 @@ def run_episode(
     estimates, traces = [], []
     estimating = tracing = None
     while True:
-        start = time.perf_counter()
+        start = time.process_time()  # CPU time: what the agent costs, not the machine's load
         action = agent.act(obs)
-        act_seconds.append(time.perf_counter() - start)
+        act_seconds.append(time.process_time() - start)
         if estimating is None or estimating or tracing:
             diag = agent.diagnostics()
             if estimating is None:

@@ -142,7 +142,9 @@ def mean_abs_cross_track(cross_track) -> float:
 
 
 def ms_per_step(act_seconds) -> float:
-    """Mean wall time of one ``agent.act`` call, in milliseconds (the agent's compute time per step)."""
+    """Mean CPU time of one ``agent.act`` call (the process's, ``time.process_time``), in
+    milliseconds: the agent's compute per step. Not wall time, which on a shared machine grows with
+    whatever else runs (the same episodes measured niced beside other work read up to 5x slower)."""
     s = np.asarray(act_seconds, dtype=float).reshape(-1)
     return float(1e3 * np.mean(s)) if s.size else math.nan
 
