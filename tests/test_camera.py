@@ -227,11 +227,11 @@ def _reasons(centres, radii, fov=2 * np.pi, sensor_range=5.0, occlusion=True, ps
     centres, radii = np.array(centres, float).reshape(-1, 2), np.array(radii, float)
     obstacles = np.column_stack([centres, radii])
     n = radii.size
-    truth = np.zeros((4, n))
-    true_frame(0.0, 0.0, psi, obstacles, n, 0, truth)
+    obstacles, truth = obstacles[None], np.zeros((1, 4, n))  # (one episode)
+    true_frame(0, 0.0, 0.0, psi, obstacles, n, 0, truth)
     half = 0.5 * fov if fov < 2 * np.pi else np.inf
-    visibility(0.0, 0.0, obstacles, n, sensor_range, half, occlusion, truth)
-    return truth[REASON].astype(np.int8)
+    visibility(0, 0.0, 0.0, obstacles, n, sensor_range, half, occlusion, truth)
+    return truth[0, REASON].astype(np.int8)
 
 
 def _polar(beta, z):

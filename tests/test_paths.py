@@ -24,17 +24,17 @@ class PathTable:
     """The core's tracking kernels on one path's table."""
 
     def __init__(self, path):
-        self.path, self.table = path, path_table(path.x, path.y, path.psi)
+        self.path, self.table = path, path_table(path.x, path.y, path.psi)[None]  # (one episode)
 
     def track(self, x, y, s):
-        return track(self.table, self.path.x.size - 2, self.path.ds, x, y, s)
+        return track(self.table, 0, self.path.x.size - 2, self.path.ds, x, y, s)
 
     def preview(self, x, y, psi, s, distances):
-        out = np.empty(2 * distances.size)
+        out = np.empty((1, 2 * distances.size))
         p = self.path
         args = (p.x.size - 2, p.ds, p.length, x, y, math.cos(psi), math.sin(psi), s, distances)
-        preview(self.table, *args, out, 0)
-        return out
+        preview(self.table, 0, *args, out, 0)
+        return out[0]
 
 
 def test_quintic_segment_matches_end_conditions():

@@ -19,24 +19,24 @@ class TrackSlots:
 
     def reset(self, n):
         self.n, self.now, self.n_bound = n, 0.0, 0
-        self.slot_obstacle = np.full(self.n_slots, -1, dtype=np.int64)
-        self.obstacle_slot = np.full(n, -1, dtype=np.int64)
-        self.times = np.zeros((self.n_slots, 2))
+        self.slot_obstacle = np.full((1, self.n_slots), -1, dtype=np.int64)  # (one episode)
+        self.obstacle_slot = np.full((1, n), -1, dtype=np.int64)
+        self.times = np.zeros((1, self.n_slots, 2))
 
     def update(self, detected, dt):
-        truth = np.zeros((4, self.n))
-        truth[REASON] = np.where(detected, VISIBLE, OUT_OF_RANGE)
+        truth = np.zeros((1, 4, self.n))
+        truth[0, REASON] = np.where(detected, VISIBLE, OUT_OF_RANGE)
         self.now += dt
         self.n_bound = update_slots(
-            truth, self.n, self.now, self.release_after, self.slot_obstacle,
+            0, truth, self.n, self.now, self.release_after, self.slot_obstacle,
             self.obstacle_slot, self.times, self.n_bound,
         )  # fmt: skip
-        return self.slot_obstacle.copy()
+        return self.slot_obstacle[0].copy()
 
     def _times(self, column):
         return np.array(
             [
-                slot_times(self.slot_obstacle, self.times, j, self.now, self.cap)[column]
+                slot_times(0, self.slot_obstacle, self.times, j, self.now, self.cap)[column]
                 for j in range(self.n_slots)
             ]
         )

@@ -87,8 +87,8 @@ class DropoutModel:
         """Advance one frame with the frame's ``n`` uniforms ``u``; return ``lost`` (fresh)."""
         n = self._state.shape[0]
         advance_dropout(
-            DROPOUT_CODES[self.kind], self._state, np.asarray(u, dtype=float).reshape(1, -1), 0, n,
-            self.frames_per_period, self.lost_frames_per_period, self.p, self.p_recover,
+            0, DROPOUT_CODES[self.kind], self._state[None], np.asarray(u, dtype=float).reshape(1, -1),
+            0, n, self.frames_per_period, self.lost_frames_per_period, self.p, self.p_recover,
             self.p_lose,
         )  # fmt: skip
         return self._state[:, LOST].astype(bool)

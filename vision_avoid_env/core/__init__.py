@@ -43,6 +43,13 @@ is the core with N = 1 plus the Gymnasium ``Env`` API,
 :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv` the core with N plus the ``VectorEnv``
 API.
 
+Calling convention. A rule takes the batch's whole ``(N, ...)`` arrays and the episode's index
+``i`` and reads scalars ``a[i, ...]``: no row views in the loop over episodes. The rules the step
+runs are compiled ``inline="always"`` into :func:`~vision_avoid_env.core.episode.step_episodes`:
+numba counts a reference (two atomic operations) for every array a call passes, which made a
+quarter of the step when each rule was a call on row views (``perf``; inlining removes most of
+them).
+
 Random streams. Every episode's numbers come from one PCG64 stream, NumPy's default bit
 generator reproduced bit for bit inside the kernels (:mod:`~vision_avoid_env.core.pcg64`): the
 single env's ``np_random``, seeded by ``reset(seed=s)``; the vector env's sub-env ``i`` is seeded

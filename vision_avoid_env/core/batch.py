@@ -114,6 +114,7 @@ class EpisodeBatch:
         self.flags = np.zeros((n, 4), dtype=bool)
         self.table = np.zeros((n, 2, 3))
         self.streams = np.zeros((n, 2, N_STREAM), dtype=np.uint64)
+        self.cam = np.zeros(N_STREAM, dtype=np.uint64)  # a camera stream's words (scratch)
         self._arrays = None
         self.n_max = 0
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
@@ -213,7 +214,7 @@ class EpisodeBatch:
             self.pf, self.pi, self.distances, self.low, self.high, self.pose, self.counts,
             self.obstacles, self.dropout_state, self.obstacle_slot, self.slot_obstacle,
             self.slot_times, self.table, self.streams, self.truth, self.obs, self.outcome,
-            self.flags, self.u,
+            self.flags, self.u, self.cam,
         )  # fmt: skip
 
     def first_frames(self, episodes: np.ndarray) -> None:

@@ -57,46 +57,48 @@ def eq14(zx: float, zy: float, psi: float, radius: float, z: float, geometry: in
     return alpha + alpha, beta
 
 
-@njit(cache=True)
-def true_frame(x, y, psi, obstacles, n, geometry, truth):
-    """Range and noise-free Eq. (14) angles of the first ``n`` obstacles into ``truth``."""
+@njit(cache=True, inline="always")
+def true_frame(i, x, y, psi, obstacles, n, geometry, truth):
+    """Range and noise-free Eq. (14) angles of episode ``i``'s first ``n`` obstacles into
+    ``truth[i]``."""
     for j in range(n):
-        zx, zy = obstacles[j, CX] - x, obstacles[j, CY] - y
+        zx, zy = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y
         z = math.sqrt(zx * zx + zy * zy)
-        alpha, beta = eq14(zx, zy, psi, obstacles[j, RADIUS], z, geometry)
-        truth[Z, j], truth[ALPHA, j], truth[BETA, j] = z, alpha, beta
+        alpha, beta = eq14(zx, zy, psi, obstacles[i, j, RADIUS], z, geometry)
+        truth[i, Z, j], truth[i, ALPHA, j], truth[i, BETA, j] = z, alpha, beta
 
 
-@njit(cache=True)
-def visibility(x, y, obstacles, n, sensor_range, half_fov, occlusion, truth) -> None:
-    """Reason code of each of the first ``n`` obstacles (range, field of view, occlusion) into
-    ``truth[REASON]``, from the ranges and bearings :func:`true_frame` wrote."""
+@njit(cache=True, inline="always")
+def visibility(i, x, y, obstacles, n, sensor_range, half_fov, occlusion, truth) -> None:
+    """Reason code of each of episode ``i``'s first ``n`` obstacles (range, field of view,
+    occlusion) into ``truth[i, REASON]``, from the ranges and bearings :func:`true_frame` wrote."""
     in_range = 0
     candidates = 0
     for j in range(n):
-        if truth[Z, j] > sensor_range:
-            truth[REASON, j] = OUT_OF_RANGE
+        if truth[i, Z, j] > sensor_range:
+            truth[i, REASON, j] = OUT_OF_RANGE
         else:
             in_range += 1
-            if abs(truth[BETA, j]) <= half_fov:
-                truth[REASON, j] = VISIBLE
+            if abs(truth[i, BETA, j]) <= half_fov:
+                truth[i, REASON, j] = VISIBLE
                 candidates += 1
             else:
-                truth[REASON, j] = OUT_OF_FOV
+                truth[i, REASON, j] = OUT_OF_FOV
     if not occlusion or candidates == 0 or in_range < 2:
         return
     for j in range(n):
-        if truth[REASON, j] != VISIBLE:
+        if truth[i, REASON, j] != VISIBLE:
             continue
-        zx, zy, z = obstacles[j, CX] - x, obstacles[j, CY] - y, truth[Z, j]
+        zx, zy, z = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y, truth[i, Z, j]
         for k in range(n):
-            z_k = truth[Z, k]
-            if truth[REASON, k] == OUT_OF_RANGE or not z_k < z:
+            z_k = truth[i, Z, k]
+            if truth[i, REASON, k] == OUT_OF_RANGE or not z_k < z:
                 continue
-            ratio = obstacles[k, RADIUS] / max(z_k, obstacles[k, RADIUS])
+            radius = obstacles[i, k, RADIUS]
+            ratio = radius / max(z_k, radius)
             reach = math.sqrt(1.0 - ratio * ratio) * z_k  # z_k cos(asin(L_k / z_k))
-            if zx * (obstacles[k, CX] - x) + zy * (obstacles[k, CY] - y) > z * reach:
-                truth[REASON, j] = OCCLUDED
+            if zx * (obstacles[i, k, CX] - x) + zy * (obstacles[i, k, CY] - y) > z * reach:
+                truth[i, REASON, j] = OCCLUDED
                 break
 
 

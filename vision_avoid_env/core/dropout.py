@@ -40,22 +40,22 @@ def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
         state[j, LOST] = 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance_dropout(
-    kind, state, u, row, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose
+    i, kind, state, u, row, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose
 ):
-    """Advance the first ``n`` obstacles' model one frame: ``state[:, LOST]`` says which are lost
-    (``state`` int64 (n_max, 2), ``u[row]`` the frame's uniforms)."""
+    """Advance episode ``i``'s first ``n`` obstacles' model one frame: ``state[i, :, LOST]`` says
+    which are lost (``state`` int64 (N, n_max, 2), ``u[row]`` the frame's uniforms)."""
     for j in range(n):
         if kind == 0:
             lost = False
         elif kind == 1:
-            phase = state[j, STATE]
+            phase = state[i, j, STATE]
             lost = phase < lost_frames
-            state[j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
+            state[i, j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
         elif kind == 2:
             lost = u[row, j] < p_loss
         else:
-            lost = u[row, j] >= p_recover if state[j, STATE] else u[row, j] < p_lose
-            state[j, STATE] = lost
-        state[j, LOST] = lost
+            lost = u[row, j] >= p_recover if state[i, j, STATE] else u[row, j] < p_lose
+            state[i, j, STATE] = lost
+        state[i, j, LOST] = lost

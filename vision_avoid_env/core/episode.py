@@ -99,71 +99,75 @@ from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
-@njit(cache=True)
-def move(pose, speed, turn, pf) -> None:
-    """Map the action ``(speed, turn)`` (clipped to [-1, 1]) onto ``(v, r)`` and integrate
-    Eq. (3) over ``dt``."""
-    a0 = min(max(speed, -1.0), 1.0)
-    a1 = min(max(turn, -1.0), 1.0)
-    pose[V] = v = pf[V_MID] + a0 * pf[V_HALF]
-    pose[R] = r = a1 * pf[R_MAX]
-    x, y, psi = arc_step(pose[X], pose[Y], pose[PSI], v, r, pf[DT])
-    pose[X], pose[Y], pose[PSI] = x, y, wrap_angle(psi)
-    pose[T] += pf[DT]
+@njit(cache=True, inline="always")
+def move(i, pose, actions, pf) -> None:
+    """Map episode ``i``'s action ``(speed, turn)`` (clipped to [-1, 1]) onto ``(v, r)`` and
+    integrate Eq. (3) over ``dt``."""
+    a0 = min(max(actions[i, 0], -1.0), 1.0)
+    a1 = min(max(actions[i, 1], -1.0), 1.0)
+    pose[i, V] = v = pf[V_MID] + a0 * pf[V_HALF]
+    pose[i, R] = r = a1 * pf[R_MAX]
+    x, y, psi = arc_step(pose[i, X], pose[i, Y], pose[i, PSI], v, r, pf[DT])
+    pose[i, X], pose[i, Y], pose[i, PSI] = x, y, wrap_angle(psi)
+    pose[i, T] += pf[DT]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def camera_frame(
-    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth, rows
-):
-    """One camera frame of one episode: truth, visibility, drop-outs, slots, the per-slot rows.
+    i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth,
+    obs,
+):  # fmt: skip
+    """One camera frame of episode ``i``: truth, visibility, drop-outs, slots, the per-slot rows.
 
     ``u`` is the frame's (3, n_max) random numbers: noise factors of alpha and beta, drop-out
-    uniforms. ``rows`` receives ``[s, alpha, beta, time_since_seen, track_age]`` per slot.
+    uniforms. ``obs[i]`` receives ``[s, alpha, beta, time_since_seen, track_age]`` per slot.
     """
-    n = counts[N_OBSTACLES]
-    x, y = pose[X], pose[Y]
-    true_frame(x, y, pose[PSI], obstacles, n, pi[GEOMETRY], truth)
-    visibility(x, y, obstacles, n, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
+    n = counts[i, N_OBSTACLES]
+    x, y = pose[i, X], pose[i, Y]
+    true_frame(i, x, y, pose[i, PSI], obstacles, n, pi[GEOMETRY], truth)
+    visibility(i, x, y, obstacles, n, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
     advance_dropout(
-        pi[DROPOUT_KIND], dropout, u, 2, n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
+        i, pi[DROPOUT_KIND], dropout, u, 2, n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
         pf[P_LOSS], pf[P_RECOVER], pf[P_LOSE],
     )  # fmt: skip
     for j in range(n):
-        if truth[REASON, j] == VISIBLE and dropout[j, LOST]:
-            truth[REASON, j] = DROPPED
-    pose[NOW] += pf[DT]
-    now, cap = pose[NOW], pf[TIME_CAP]
-    counts[N_BOUND] = update_slots(
-        truth, n, now, pf[RELEASE_AFTER], slot_obstacle, obstacle_slot, times, counts[N_BOUND]
-    )
-    for slot in range(slot_obstacle.shape[0]):
-        obstacle = slot_obstacle[slot]
-        since, age = slot_times(slot_obstacle, times, slot, now, cap)
-        rows[5 * slot + 3], rows[5 * slot + 4] = since, age
-        if obstacle >= 0 and truth[REASON, obstacle] == VISIBLE:
-            alpha, beta = truth[ALPHA, obstacle], truth[BETA, obstacle]
+        if truth[i, REASON, j] == VISIBLE and dropout[i, j, LOST]:
+            truth[i, REASON, j] = DROPPED
+    pose[i, NOW] += pf[DT]
+    now, cap = pose[i, NOW], pf[TIME_CAP]
+    counts[i, N_BOUND] = update_slots(
+        i, truth, n, now, pf[RELEASE_AFTER], slot_obstacle, obstacle_slot, times,
+        counts[i, N_BOUND],
+    )  # fmt: skip
+    for slot in range(slot_obstacle.shape[1]):
+        obstacle = slot_obstacle[i, slot]
+        since, age = slot_times(i, slot_obstacle, times, slot, now, cap)
+        obs[i, 5 * slot + 3], obs[i, 5 * slot + 4] = since, age
+        if obstacle >= 0 and truth[i, REASON, obstacle] == VISIBLE:
+            alpha, beta = truth[i, ALPHA, obstacle], truth[i, BETA, obstacle]
             if pi[NOISE]:
                 alpha, beta = measure(alpha, beta, u[0, obstacle], u[1, obstacle])
-            rows[5 * slot], rows[5 * slot + 1], rows[5 * slot + 2] = 1.0, alpha, beta
+            obs[i, 5 * slot], obs[i, 5 * slot + 1], obs[i, 5 * slot + 2] = 1.0, alpha, beta
         else:
-            rows[5 * slot] = rows[5 * slot + 1] = rows[5 * slot + 2] = 0.0
+            obs[i, 5 * slot] = obs[i, 5 * slot + 1] = obs[i, 5 * slot + 2] = 0.0
 
 
-@njit(cache=True)
-def clearance_of(obstacles, truth, n) -> float:
-    """Distance from the robot centre to the nearest obstacle surface (m), inf without any."""
+@njit(cache=True, inline="always")
+def clearance_of(i, obstacles, truth, n) -> float:
+    """Distance from episode ``i``'s robot centre to the nearest obstacle surface (m), inf
+    without any."""
     clearance = math.inf
     for j in range(n):
-        gap = truth[Z, j] - obstacles[j, RADIUS]
+        gap = truth[i, Z, j] - obstacles[i, j, RADIUS]
         if gap < clearance:
             clearance = gap
     return clearance
 
 
-@njit(cache=True)
-def judge(pose, steps, s_old, clearance, pf, pi, outcome, flags) -> None:
-    """Reward terms, termination (collision, success) and truncation (time, corridor) of a step.
+@njit(cache=True, inline="always")
+def judge(i, pose, counts, s_old, clearance, pf, pi, outcome, flags) -> None:
+    """Reward terms, termination (collision, success) and truncation (time, corridor) of
+    episode ``i``'s step.
 
     Collision when the robot disc touches an obstacle (``clearance < radius``); cost 1 inside a
     danger zone ``L_i + d`` (``clearance < d``); success within the goal tolerance without a
@@ -175,72 +179,79 @@ def judge(pose, steps, s_old, clearance, pf, pi, outcome, flags) -> None:
     dt = pf[DT]
     collision = clearance < pf[ROBOT_RADIUS]
     cost = 1.0 if clearance < pf[SAFETY] else 0.0
-    gx, gy = pose[GOAL_X] - pose[X], pose[GOAL_Y] - pose[Y]
+    gx, gy = pose[i, GOAL_X] - pose[i, X], pose[i, GOAL_Y] - pose[i, Y]
     success = not collision and gx * gx + gy * gy <= pf[GOAL_TOL2]
-    progress = pf[W_PROGRESS] * (pose[S] - s_old)
-    cross_track = -pf[W_CROSS_TRACK] * abs(pose[CROSS]) * dt
+    progress = pf[W_PROGRESS] * (pose[i, S] - s_old)
+    cross_track = -pf[W_CROSS_TRACK] * abs(pose[i, CROSS]) * dt
     danger = -pf[W_DANGER] * cost * dt
     hit = -pf[W_COLLISION] if collision else 0.0
     goal = pf[W_SUCCESS] if success else 0.0
-    outcome[R_PROGRESS], outcome[R_CROSS_TRACK], outcome[R_DANGER] = progress, cross_track, danger
-    outcome[R_COLLISION], outcome[R_SUCCESS] = hit, goal
-    outcome[REWARD] = progress + cross_track + danger + hit + goal
-    outcome[CLEARANCE], outcome[COST] = clearance, cost
+    outcome[i, R_PROGRESS], outcome[i, R_CROSS_TRACK] = progress, cross_track
+    outcome[i, R_DANGER], outcome[i, R_COLLISION], outcome[i, R_SUCCESS] = danger, hit, goal
+    outcome[i, REWARD] = progress + cross_track + danger + hit + goal
+    outcome[i, CLEARANCE], outcome[i, COST] = clearance, cost
     terminated = collision or success
-    flags[TERMINATED], flags[SUCCESS], flags[COLLISION] = terminated, success, collision
-    flags[TRUNCATED] = (
-        not terminated and (pose[T] >= pose[TIME_LIMIT] - 1e-9 or abs(pose[CROSS]) > pf[CORRIDOR])
+    flags[i, TERMINATED], flags[i, SUCCESS], flags[i, COLLISION] = terminated, success, collision
+    steps = counts[i, STEPS]
+    flags[i, TRUNCATED] = (
+        not terminated
+        and (pose[i, T] >= pose[i, TIME_LIMIT] - 1e-9 or abs(pose[i, CROSS]) > pf[CORRIDOR])
     ) or (pi[MAX_STEPS] > 0 and steps >= pi[MAX_STEPS])
 
 
-@njit(cache=True)
-def observe(pose, counts, table, distances, low, high, obs) -> None:
-    """The observation after the camera rows (already in ``obs``): ego, path part, then every
-    entry clipped to the space's bounds (float32)."""
-    a = obs.shape[0] - 8 - 2 * distances.shape[0]  # where the ego part starts
-    psi = pose[PSI]
-    obs[a], obs[a + 1], obs[a + 2], obs[a + 3], obs[a + 4] = pose[X], pose[Y], psi, pose[V], pose[R]
-    obs[a + 5] = pose[CROSS]
-    obs[a + 6] = wrap_angle(psi - pose[HEADING])
-    obs[a + 7] = pose[S] / pose[LENGTH]
+@njit(cache=True, inline="always")
+def observe(i, pose, counts, table, distances, low, high, obs) -> None:
+    """Episode ``i``'s observation after the camera rows (already in ``obs[i]``): ego, path
+    part, then every entry clipped to the space's bounds (float32)."""
+    a = obs.shape[1] - 8 - 2 * distances.shape[0]  # where the ego part starts
+    psi = pose[i, PSI]
+    obs[i, a], obs[i, a + 1], obs[i, a + 2] = pose[i, X], pose[i, Y], psi
+    obs[i, a + 3], obs[i, a + 4], obs[i, a + 5] = pose[i, V], pose[i, R], pose[i, CROSS]
+    obs[i, a + 6] = wrap_angle(psi - pose[i, HEADING])
+    obs[i, a + 7] = pose[i, S] / pose[i, LENGTH]
     preview(
-        table, counts[LAST], pose[DS], pose[LENGTH], pose[X], pose[Y],
-        math.cos(psi), math.sin(psi), pose[S], distances, obs, a + 8,
+        table, i, counts[i, LAST], pose[i, DS], pose[i, LENGTH], pose[i, X], pose[i, Y],
+        math.cos(psi), math.sin(psi), pose[i, S], distances, obs, a + 8,
     )  # fmt: skip
-    for k in range(obs.shape[0]):
-        value = obs[k]
+    for k in range(obs.shape[1]):
+        value = obs[i, k]
         if value > high[k]:
-            obs[k] = high[k]
+            obs[i, k] = high[k]
         if value < low[k]:
-            obs[k] = low[k]
+            obs[i, k] = low[k]
 
 
 @njit(cache=True)
-def start_block(streams, n) -> None:
-    """Start an episode's next block of camera numbers: the camera stream continues from the
+def start_block(i, streams, n) -> None:
+    """Start episode ``i``'s next block of camera numbers: the camera stream continues from the
     generator, which skips the block's ``3 n K`` draws (:mod:`vision_avoid_env.core`)."""
-    streams[CAM, :] = streams[GEN, :]
-    advance(streams[GEN], 3 * n * FRAMES_PER_DRAW)
+    for k in range(streams.shape[2]):
+        streams[i, CAM, k] = streams[i, GEN, k]
+    advance(streams[i, GEN], 3 * n * FRAMES_PER_DRAW)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def frame_of(
-    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams, truth, obs,
-    u, pf, pi,
+    i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams, truth, obs,
+    u, cam, pf, pi,
 ):  # fmt: skip
-    """One episode's camera frame (the arguments are its rows) with the next numbers of its
-    camera stream (``u`` (3, n_max) scratch); returns the clearance (m)."""
-    n = counts[N_OBSTACLES]
-    if counts[ROW] == FRAMES_PER_DRAW:
-        start_block(streams, n)
-        counts[ROW] = 0
-    counts[ROW] += 1
-    frame_uniforms(streams[CAM], n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
+    """Episode ``i``'s camera frame with the next numbers of its camera stream (``u`` (3, n_max)
+    and ``cam`` (the stream's words) scratch); returns the clearance (m)."""
+    n = counts[i, N_OBSTACLES]
+    if counts[i, ROW] == FRAMES_PER_DRAW:
+        start_block(i, streams, n)
+        counts[i, ROW] = 0
+    counts[i, ROW] += 1
+    for k in range(cam.shape[0]):  # (drawn from a scratch copy: no view of the batch's row)
+        cam[k] = streams[i, CAM, k]
+    frame_uniforms(cam, n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
+    for k in range(cam.shape[0]):
+        streams[i, CAM, k] = cam[k]
     camera_frame(
-        pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth,
-        obs,
+        i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi,
+        truth, obs,
     )  # fmt: skip
-    return clearance_of(obstacles, truth, n)
+    return clearance_of(i, obstacles, truth, n)
 
 
 @njit(cache=True)
@@ -255,46 +266,52 @@ def finite_actions(active, actions) -> bool:
 @njit(cache=True)
 def step_episodes(
     active, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
 ) -> bool:  # fmt: skip
     """Step every episode with ``active[i]``: move, track, frame, judge, observe. False, changing
-    nothing (drawing nothing), when an active episode's action is not finite."""
+    nothing (drawing nothing), when an active episode's action is not finite.
+
+    Every rule takes the whole arrays and the episode's index ``i`` (no row views: each view
+    costs numba two atomic reference counts, a fifth of the step when the rows were views)."""
     if not finite_actions(active, actions):
         return False
     for i in range(pose.shape[0]):
         if not active[i]:
             continue
-        p, c, tb, ob = pose[i], counts[i], table[i], obs[i]  # (each row taken once: a row
-        s_old = p[S]  # view costs two atomic reference counts)
-        move(p, actions[i, 0], actions[i, 1], pf)
-        c[STEPS] += 1
-        p[S], p[CROSS], p[HEADING] = track(tb, c[LAST], p[DS], p[X], p[Y], s_old)
+        s_old = pose[i, S]
+        move(i, pose, actions, pf)
+        counts[i, STEPS] += 1
+        pose[i, S], pose[i, CROSS], pose[i, HEADING] = track(
+            table, i, counts[i, LAST], pose[i, DS], pose[i, X], pose[i, Y], s_old
+        )
         clearance = frame_of(
-            p, c, obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i], times[i],
-            streams[i], truth[i], ob, u, pf, pi,
+            i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams,
+            truth, obs, u, cam, pf, pi,
         )  # fmt: skip
-        judge(p, c[STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
-        observe(p, c, tb, distances, low, high, ob)
+        judge(i, pose, counts, s_old, clearance, pf, pi, outcome, flags)
+        observe(i, pose, counts, table, distances, low, high, obs)
     return True
 
 
 @njit(cache=True)
 def reset_frames(
     episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
 ):  # fmt: skip
     """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
     clearance and cost, zero rewards, the observation."""
     for i in episodes:
         clearance = frame_of(
-            pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
-            times[i], streams[i], truth[i], obs[i], u, pf, pi,
+            i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams,
+            truth, obs, u, cam, pf, pi,
         )  # fmt: skip
-        outcome[i, :] = 0.0
+        for k in range(outcome.shape[1]):
+            outcome[i, k] = 0.0
         outcome[i, CLEARANCE] = clearance
         outcome[i, COST] = 1.0 if clearance < pf[SAFETY] else 0.0
-        flags[i, :] = False
-        observe(pose[i], counts[i], table[i], distances, low, high, obs[i])
+        for k in range(flags.shape[1]):
+            flags[i, k] = False
+        observe(i, pose, counts, table, distances, low, high, obs)
 
 
 #: Rows of :func:`gather_outcomes`' float output after the outcome columns.
@@ -351,7 +368,7 @@ def start_episode(
     initial_dropout(
         pi[DROPOUT_KIND], streams[i, GEN], n, pi[FRAMES_PER_PERIOD], pf[LOSS_FRACTION], dropout[i]
     )
-    start_block(streams[i], n)
+    start_block(i, streams, n)
     obstacle_slot[i] = -1
     slot_obstacle[i] = -1
     times[i] = 0.0

@@ -135,7 +135,7 @@ def noise_factors_into(u, model: int, scale: float, shift: float) -> None:
         u[k] = noise_factor(u[k], model, scale, shift)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def frame_uniforms(stream, n: int, model: int, scale: float, shift: float, u) -> None:
     """One frame's ``3 n`` numbers from the camera ``stream`` into ``u[:, :n]`` (``u`` (3, n_max)):
     rows 0 and 1 the noise factors of ``alpha`` and ``beta``, row 2 the drop-out uniforms."""

@@ -93,7 +93,7 @@ def mul_add(a0, a1, a2, a3, b0, b1, b2, b3, c0, c1, c2, c3):
     return col0 & _M32, col1 & _M32, col2 & _M32, col3 & _M32
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_raw(stream) -> np.uint64:
     """Step the state (``s * M + inc`` modulo ``2^128``) and return the 64-bit output."""
     s0, s1, s2, s3 = mul_add(
@@ -132,7 +132,7 @@ def advance(stream, delta: int) -> None:
     stream[0], stream[1], stream[2], stream[3] = s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_double(stream) -> float:
     """``Generator.random()``: a double on [0, 1) from the top 53 bits of a raw output."""
     return float(next_raw(stream) >> np.uint64(11)) * _TO_DOUBLE

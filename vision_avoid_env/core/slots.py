@@ -25,41 +25,41 @@ from .layout import BOUND_AT, LAST_SEEN, REASON, VISIBLE
 TIME_SLACK = 1e-9
 
 
-@njit(cache=True)
-def update_slots(truth, n, now, release_after, slot_obstacle, obstacle_slot, times, n_bound):
-    """Advance one frame at clock ``now`` given the frame's reasons (detected: ``VISIBLE``);
-    returns the new number of bound slots."""
-    n_slots = slot_obstacle.shape[0]
+@njit(cache=True, inline="always")
+def update_slots(i, truth, n, now, release_after, slot_obstacle, obstacle_slot, times, n_bound):
+    """Advance episode ``i``'s slots one frame at clock ``now`` given the frame's reasons
+    (detected: ``VISIBLE``); returns the new number of bound slots."""
+    n_slots = slot_obstacle.shape[1]
     for slot in range(n_slots):
-        obstacle = slot_obstacle[slot]
+        obstacle = slot_obstacle[i, slot]
         if obstacle < 0:
             continue
-        if truth[REASON, obstacle] == VISIBLE:
-            times[slot, LAST_SEEN] = now
-        elif now - times[slot, LAST_SEEN] > release_after:
-            slot_obstacle[slot] = -1
-            obstacle_slot[obstacle] = -1
+        if truth[i, REASON, obstacle] == VISIBLE:
+            times[i, slot, LAST_SEEN] = now
+        elif now - times[i, slot, LAST_SEEN] > release_after:
+            slot_obstacle[i, slot] = -1
+            obstacle_slot[i, obstacle] = -1
             n_bound -= 1
     for obstacle in range(n):
         if n_bound == n_slots:
             break  # no free slot: the remaining obstacles stay untracked
-        if truth[REASON, obstacle] == VISIBLE and obstacle_slot[obstacle] < 0:
+        if truth[i, REASON, obstacle] == VISIBLE and obstacle_slot[i, obstacle] < 0:
             slot = 0
-            while slot_obstacle[slot] >= 0:  # the lowest free slot
+            while slot_obstacle[i, slot] >= 0:  # the lowest free slot
                 slot += 1
-            slot_obstacle[slot] = obstacle
-            obstacle_slot[obstacle] = slot
-            times[slot, LAST_SEEN] = times[slot, BOUND_AT] = now
+            slot_obstacle[i, slot] = obstacle
+            obstacle_slot[i, obstacle] = slot
+            times[i, slot, LAST_SEEN] = times[i, slot, BOUND_AT] = now
             n_bound += 1
     return n_bound
 
 
-@njit(cache=True)
-def slot_times(slot_obstacle, times, slot, now, cap):
-    """``(time_since_seen, track_age)`` of one slot (s)."""
-    if slot_obstacle[slot] < 0:
+@njit(cache=True, inline="always")
+def slot_times(i, slot_obstacle, times, slot, now, cap):
+    """``(time_since_seen, track_age)`` of one of episode ``i``'s slots (s)."""
+    if slot_obstacle[i, slot] < 0:
         return cap, 0.0
-    since = now - times[slot, LAST_SEEN]
+    since = now - times[i, slot, LAST_SEEN]
     if since > cap:
         since = cap
-    return since, now - times[slot, BOUND_AT]
+    return since, now - times[i, slot, BOUND_AT]

@@ -87,24 +87,27 @@ def project_window(x, y, psi, ds, length, qx, qy, lo, hi):
     return best_s, -sn * dx + c * dy, heading
 
 
-@njit(cache=True)
-def segment(table, k: int):
-    """Segment ``k``'s vector ``e_k = q_{k+1} - q_k`` and ``1 / |e_k|^2``."""
-    ex, ey = table[k + 1, TX] - table[k, TX], table[k + 1, TY] - table[k, TY]
+@njit(cache=True, inline="always")
+def segment(table, i: int, k: int):
+    """Segment ``k``'s vector ``e_k = q_{k+1} - q_k`` of episode ``i``'s table, and
+    ``1 / |e_k|^2``."""
+    ex = table[i, k + 1, TX] - table[i, k, TX]
+    ey = table[i, k + 1, TY] - table[i, k, TY]
     return ex, ey, 1.0 / (ex * ex + ey * ey)
 
 
-@njit(cache=True)
-def track(table, last: int, ds: float, x: float, y: float, s: float):
+@njit(cache=True, inline="always")
+def track(table, i: int, last: int, ds: float, x: float, y: float, s: float):
     """``(s, cross_track, heading)`` of the projection of ``(x, y)`` tracked from abscissa ``s``.
 
-    ``table`` the path's rows (see :func:`path_table`), ``last`` its last segment index (size - 2).
+    ``table[i]`` episode ``i``'s path rows (see :func:`path_table`; ``table`` (N, width, 3)),
+    ``last`` its last segment index (size - 2).
     """
     k = min(int(s / ds), last)
     t = dx = dy = ex = ey = inv = 0.0
     for jump in range(TRACK_JUMPS + 1):
-        dx, dy = x - table[k, TX], y - table[k, TY]
-        ex, ey, inv = segment(table, k)
+        dx, dy = x - table[i, k, TX], y - table[i, k, TY]
+        ex, ey, inv = segment(table, i, k)
         t = (dx * ex + dy * ey) * inv
         if (0.0 <= t and t < 1.0) or jump == TRACK_JUMPS:
             break
@@ -114,14 +117,15 @@ def track(table, last: int, ds: float, x: float, y: float, s: float):
     elif t > 1.0:
         t = 1.0
     cross = (dy * ex - dx * ey) * math.sqrt(inv)
-    heading = table[k, TPSI] + t * (table[k + 1, TPSI] - table[k, TPSI])
+    heading = table[i, k, TPSI] + t * (table[i, k + 1, TPSI] - table[i, k, TPSI])
     return (k + t) * ds, cross, heading
 
 
-@njit(cache=True)
-def preview(table, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out, at):
-    """Path points at ``s + distances`` (clipped to the end) in the robot frame, written into
-    ``out[at:]`` as ``[x_1, y_1, x_2, y_2, ...]`` (the robot at ``(x, y)`` heading ``psi``)."""
+@njit(cache=True, inline="always")
+def preview(table, i, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out, at):
+    """Path points of episode ``i``'s table at ``s + distances`` (clipped to the end) in the robot
+    frame, written into ``out[i, at:]`` as ``[x_1, y_1, x_2, y_2, ...]`` (the robot at ``(x, y)``
+    heading ``psi``)."""
     for j in range(distances.shape[0]):
         u = s + distances[j]
         if u > length:
@@ -131,8 +135,8 @@ def preview(table, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out, 
         if k > last:
             k = last
         w = u - k
-        ex, ey, _ = segment(table, k)
-        px = table[k, TX] + w * ex - x
-        py = table[k, TY] + w * ey - y
-        out[at + 2 * j] = cos_psi * px + sin_psi * py
-        out[at + 2 * j + 1] = cos_psi * py - sin_psi * px
+        ex, ey, _ = segment(table, i, k)
+        px = table[i, k, TX] + w * ex - x
+        py = table[i, k, TY] + w * ey - y
+        out[i, at + 2 * j] = cos_psi * px + sin_psi * py
+        out[i, at + 2 * j + 1] = cos_psi * py - sin_psi * px
