@@ -125,17 +125,21 @@ class Path:
         self.length = (n - 1) * self.ds
 
     @classmethod
-    def of_samples(cls, samples: np.ndarray, ds: float) -> Path:
-        """The path of the core's samples (4, n), rows ``x, y, psi, kappa`` of spacing ``ds`` (the
-        procedural generator's kernels), kept as they are (made read-only) instead of copied."""
-        if not np.isfinite(samples).all():
-            raise ValueError("a path table must be finite")
+    def of_samples(cls, samples: np.ndarray, path_at: list[int], steps: list[float]) -> list[Path]:
+        """The paths of the core's concatenated samples (4, m), rows ``x, y, psi, kappa``, which
+        the procedural generator's kernels checked finite: path ``k`` is
+        ``samples[:, path_at[k]:path_at[k + 1]]`` of spacing ``steps[k]``, a view (the samples made
+        read-only) instead of a copy."""
         samples.setflags(write=False)
-        path = cls.__new__(cls)
-        path.x, path.y, path.psi, path.kappa = samples
-        path.ds = float(ds)
-        path.length = (samples.shape[1] - 1) * path.ds
-        return path
+        paths = []
+        for k, ds in enumerate(steps):
+            path = cls.__new__(cls)
+            a, b = path_at[k], path_at[k + 1]
+            path.x, path.y, path.psi, path.kappa = samples[:, a:b]
+            path.ds = ds
+            path.length = (b - a - 1) * ds
+            paths.append(path)
+        return paths
 
     def __eq__(self, other) -> bool:
         """Equal when the defining tables are: the same spacing ``ds`` and the same samples of

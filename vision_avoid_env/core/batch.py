@@ -17,9 +17,15 @@ import numpy as np
 from ..config import EnvConfig
 from ..dropout import dropout_from_config
 from ..paths import Path
-from ..scenarios import episode_start
+from ..scenarios import draw_procedurals, episode_start
 from . import layout as L
-from .episode import PROJECTION_WINDOW, reset_frames, start_episode, step_episodes
+from .episode import (
+    PROJECTION_WINDOW,
+    reset_frames,
+    start_episode,
+    start_episodes,
+    step_episodes,
+)
 from .noise import noise_parameters
 from .pcg64 import N_STREAM, restore, stream_of
 from .slots import TIME_SLACK
@@ -168,12 +174,57 @@ class EpisodeBatch:
         their scenarios. Each is that of ``options`` (``scenario``, ``start_pose``), else the
         config's: the paper's, or a procedural one drawn from the episode's stream
         (:func:`~vision_avoid_env.scenarios.episode_start`)."""
-        scenarios = []
-        for i in episodes.tolist():
-            scenario, start = episode_start(options, self.config, self.stream(i))
-            self.load(i, scenario, start)
-            scenarios.append(scenario)
+        if options or self.config.scenario.kind == "paper":
+            scenarios = []
+            for i in episodes.tolist():
+                scenario, start = episode_start(options, self.config, self.stream(i))
+                self.load(i, scenario, start)
+                scenarios.append(scenario)
+        else:
+            scenarios = self._start_procedural(episodes)
         self.first_frames(episodes)
+        return scenarios
+
+    def _start_procedural(self, episodes: np.ndarray) -> list:
+        """Draw and load procedural scenarios into ``episodes``, from the path start: two kernel
+        calls whatever their number (the draws, then the loads)."""
+        cfg = self.config
+        scenarios, arrays = draw_procedurals(
+            self.streams, episodes, cfg.scenario, cfg.task, cfg.robot.radius
+        )
+        samples, path_at, steps, centres, radii, obstacle_at = arrays
+        self._obstacle_arrays(max(len(scenario.radii) for scenario in scenarios))
+        self._table_width(max(scenario.path.x.size for scenario in scenarios))
+        for i, scenario in zip(episodes.tolist(), scenarios, strict=True):
+            self.paths[i] = scenario.path
+        task = cfg.task
+        if (
+            start_episodes(
+                episodes,
+                samples,
+                path_at,
+                steps,
+                centres,
+                radii,
+                obstacle_at,
+                task.time_limit_factor,
+                cfg.robot.nominal_speed,
+                self.pf,
+                self.pi,
+                self.pose,
+                self.counts,
+                self.table,
+                self.obstacles,
+                self.dropout_state,
+                self.obstacle_slot,
+                self.slot_obstacle,
+                self.slot_times,
+                self.truth,
+                self.streams,
+            )  # fmt: skip
+            >= 0
+        ):
+            raise ValueError(DISTINCT)
         return scenarios
 
     def load(self, i: int, scenario, start_pose=None) -> None:

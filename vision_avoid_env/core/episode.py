@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .camera import measure, true_frame, visibility
@@ -379,3 +380,30 @@ def start_episode(
 #: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
 #: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
 PROJECTION_WINDOW = 5.0
+
+
+@njit(cache=True)
+def start_episodes(
+    episodes, samples, path_at, steps, centres, radii, obstacle_at, time_factor, speed, pf, pi,
+    pose, counts, table, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
+) -> int:  # fmt: skip
+    """:func:`start_episode` of each of ``episodes`` from its path's start, on the scenarios of
+    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (concatenated: episode ``k``'s path
+    ``samples[:, path_at[k]:path_at[k + 1]]``, its obstacles ``obstacle_at[k]:obstacle_at[k + 1]``),
+    with the time limit ``time_factor length / speed``. Returns -1, or the position in
+    ``episodes`` of the first path that cannot be tracked."""
+    start = np.empty(3)
+    for k in range(episodes.shape[0]):
+        a, b, ds = path_at[k], path_at[k + 1], steps[k]
+        x, y, psi = samples[0, a:b], samples[1, a:b], samples[2, a:b]
+        length = (b - a - 1) * ds
+        start[0], start[1], start[2] = x[0], y[0], psi[0]
+        hi = min(b - a, int(PROJECTION_WINDOW / ds) + 2)  # the closest point is s = 0: local
+        c, d = obstacle_at[k], obstacle_at[k + 1]
+        if not start_episode(
+            episodes[k], x, y, psi, ds, length, centres[c:d], radii[c:d], start, 0, hi,
+            time_factor * length / speed, pf, pi, pose, counts, table, obstacles, dropout,
+            obstacle_slot, slot_obstacle, times, truth, streams,
+        ):  # fmt: skip
+            return k
+    return -1

@@ -31,6 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .layout import GEN
 from .pcg64 import bounded, next_double, uniform
 from .quintic import chain_rows, chain_table, curvature, headings
 
@@ -63,8 +64,9 @@ DRAWN, CURVED, CUSP = 0, 1, 2
 #: Outcomes of :func:`layout_fault`: the layout passes, or the first rule it breaks.
 LAYOUT_OK, FAULT_GAP, FAULT_ENDS, FAULT_MISS = 0, 1, 2, 3
 #: Outcomes of :func:`draw_scenario`: a scenario, a cusp, paths too long to draw (over the
-#: table points allowed), or no valid attempt in the attempts allowed.
-SCENARIO, SCENARIO_CUSP, TOO_LONG, NO_SCENARIO = 0, 1, 2, 3
+#: table points allowed), or no valid attempt in the attempts allowed; and of
+#: :func:`draw_scenarios`, a path table with a value that is not finite.
+SCENARIO, SCENARIO_CUSP, TOO_LONG, NO_SCENARIO, NOT_FINITE = 0, 1, 2, 3, 4
 #: Columns of :func:`draw_scenario`'s refusal counts: too curved, then the layout faults.
 REFUSED_CURVED = 0
 
@@ -222,41 +224,116 @@ def layout_fault(x, y, ds, centres, r_d, s_obs, gp) -> int:
 @njit(cache=True)
 def draw_scenario(stream, gp, max_attempts, max_points):
     """Attempts (:func:`draw_attempt`, :func:`place_obstacles`) until one passes:
-    ``(outcome, samples, step, centres, radii, oversize, refused, longest)``.
+    ``(outcome, table, psi, kappa, step, centres, radii, oversize, refused, longest)``.
 
-    ``samples`` (4, size) holds the path's ``x, y, psi, kappa`` of spacing ``step``; ``refused``
-    (4,) counts the attempts refused, too curved (:data:`REFUSED_CURVED`) and by layout fault;
-    ``longest`` is the last table's length (m, for ``TOO_LONG``). The outcome is ``SCENARIO``,
-    ``SCENARIO_CUSP``, ``TOO_LONG`` (more than ``max_points`` table points over the attempts: it
-    binds only for kilometre-long paths) or ``NO_SCENARIO`` (after ``max_attempts``)."""
+    ``table`` holds the path's rows ``x, y, x', y', ...`` of spacing ``step``, ``psi`` and
+    ``kappa`` its headings and curvature; ``refused`` (4,) counts the attempts refused, too curved
+    (:data:`REFUSED_CURVED`) and by layout fault; ``longest`` is the last table's length (m, for
+    ``TOO_LONG``). The outcome is ``SCENARIO``, ``SCENARIO_CUSP``, ``TOO_LONG`` (more than
+    ``max_points`` table points over the attempts: it binds only for kilometre-long paths) or
+    ``NO_SCENARIO`` (after ``max_attempts``); the arrays are empty unless ``SCENARIO``."""
     refused = np.zeros(4, dtype=np.int64)
     points = 0
-    empty = np.zeros((4, 0))
+    empty, none = np.zeros((6, 0)), np.zeros(0)
     for _ in range(max_attempts):
         outcome, radii, oversize, r_d, s_obs, table, step, kappa = draw_attempt(stream, gp)
         if outcome == CUSP:
-            return SCENARIO_CUSP, empty, step, np.zeros((0, 2)), radii, oversize, refused, 0.0
+            return (
+                SCENARIO_CUSP,
+                empty,
+                none,
+                none,
+                step,
+                np.zeros((0, 2)),
+                radii,
+                oversize,
+                refused,
+                0.0,
+            )
         points += table.shape[1]
         if points > max_points:
             longest = table.shape[1] * step
-            return TOO_LONG, empty, step, np.zeros((0, 2)), radii, oversize, refused, longest
+            return (
+                TOO_LONG,
+                empty,
+                none,
+                none,
+                step,
+                np.zeros((0, 2)),
+                radii,
+                oversize,
+                refused,
+                longest,
+            )
         if outcome == CURVED:
             refused[REFUSED_CURVED] += 1
             continue
         psi = headings(table[2], table[3])
         fault, centres = place_obstacles(stream, table[0], table[1], psi, step, r_d, s_obs, gp)
         if fault == LAYOUT_OK:
-            samples = np.empty((4, table.shape[1]))
-            samples[0], samples[1], samples[2], samples[3] = table[0], table[1], psi, kappa
-            return SCENARIO, samples, step, centres, radii, oversize, refused, 0.0
+            return SCENARIO, table, psi, kappa, step, centres, radii, oversize, refused, 0.0
         refused[fault] += 1
     return (
-        NO_SCENARIO,
-        empty,
-        0.0,
-        np.zeros((0, 2)),
-        np.zeros(0),
-        np.zeros(0, np.bool_),
-        refused,
-        0.0,
-    )
+        NO_SCENARIO, empty, none, none, 0.0, np.zeros((0, 2)), none, np.zeros(0, np.bool_),
+        refused, 0.0,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def draw_scenarios(streams, episodes, gp, max_attempts, max_points):
+    """:func:`draw_scenario` for each episode of ``episodes`` in turn, from its generator
+    ``streams[i, GEN]`` (``streams`` (N, 2, N_STREAM)), until one draws none: ``(outcome, drawn,
+    samples, path_at, steps, centres, radii, oversize, obstacle_at, refused, longest)``.
+
+    The first ``drawn`` episodes' scenarios are concatenated: episode ``k``'s path samples (rows
+    ``x, y, psi, kappa``) are ``samples[:, path_at[k]:path_at[k + 1]]`` of spacing ``steps[k]``,
+    its obstacles rows ``obstacle_at[k]:obstacle_at[k + 1]`` of ``centres``, ``radii`` and
+    ``oversize``. ``outcome`` is ``SCENARIO`` when every episode drew one (with finite samples),
+    else that of the episode that drew none (``refused`` and ``longest`` are its) or
+    ``NOT_FINITE``."""
+    k = episodes.shape[0]
+    path_at = np.zeros(k + 1, dtype=np.int64)
+    obstacle_at = np.zeros(k + 1, dtype=np.int64)
+    steps = np.zeros(k)
+    samples = np.empty((4, 2048 * k))
+    m = k * int(gp[N_MAX])
+    centres, radii, oversize = np.empty((m, 2)), np.empty(m), np.empty(m, dtype=np.bool_)
+    refused, longest = np.zeros(4, dtype=np.int64), 0.0
+    outcome = SCENARIO
+    drawn = 0
+    for e in range(k):
+        stream = streams[episodes[e], GEN]
+        outcome, table, psi, kappa, step, c, r, big, refused, longest = draw_scenario(
+            stream, gp, max_attempts, max_points
+        )
+        if outcome != SCENARIO:
+            break
+        a, size = path_at[e], psi.shape[0]
+        if a + size > samples.shape[1]:
+            grown = np.empty((4, 2 * (a + size)))
+            grown[:, :a] = samples[:, :a]
+            samples = grown
+        finite = True
+        for j in range(size):
+            x, y, heading, bend = table[0, j], table[1, j], psi[j], kappa[j]
+            samples[0, a + j], samples[1, a + j], samples[2, a + j], samples[3, a + j] = (
+                x,
+                y,
+                heading,
+                bend,
+            )
+            finite &= math.isfinite(x + y + heading + bend)
+        if not finite:
+            outcome = NOT_FINITE
+            break
+        path_at[e + 1], steps[e] = a + size, step
+        b, n = obstacle_at[e], r.shape[0]
+        for j in range(n):
+            centres[b + j, 0], centres[b + j, 1] = c[j, 0], c[j, 1]
+            radii[b + j], oversize[b + j] = r[j], big[j]
+        obstacle_at[e + 1] = b + n
+        drawn += 1
+    return (
+        outcome, drawn, samples, path_at, steps, centres, radii, oversize, obstacle_at, refused,
+        longest,
+    )  # fmt: skip
