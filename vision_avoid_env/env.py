@@ -158,6 +158,7 @@ class VisionAvoidEnv(gym.Env):
         self._split = np.cumsum(sizes)[:-1].tolist()
         self._sim = EpisodeBatch(cfg, 1)
         self._action = np.zeros((1, 2))
+        self._results = np.empty((11, 1)), np.empty((5, 1), dtype=bool)  # (the core's, unread)
         self._first = np.zeros(1, dtype=np.int64)
         #: Whether ``np_random`` holds the episode's stream (it was handed out) or the core does.
         self._lent = True
@@ -227,7 +228,7 @@ class VisionAvoidEnv(gym.Env):
         if self._lent:  # the generator was handed out (np_random): the episode goes on from it
             sim.take(0, self._np_random)
             self._lent = False
-        sim.step(a)
+        sim.step(a, *self._results)
         pose, outcome, flags = sim.pose[0].tolist(), sim.outcome[0].tolist(), sim.flags[0].tolist()
         if self.render_mode is not None:
             self._trail.append((pose[L.X], pose[L.Y]))

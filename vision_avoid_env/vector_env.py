@@ -23,7 +23,7 @@ from gymnasium.vector.utils import batch_space
 from .config import EnvConfig, make_config
 from .core import layout as L
 from .core.batch import EpisodeBatch
-from .core.episode import G_CROSS, G_PROGRESS, G_TIME, gather_outcomes
+from .core.episode import G_CROSS, G_PROGRESS, G_TIME
 from .env import observation_space
 
 #: Info keys of a step (dict-of-arrays, each with its ``_key`` mask); ``rewards`` holds one array
@@ -311,7 +311,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self._autoreset[mask] = False
         self._n_ended = int(np.count_nonzero(self._autoreset))
         self._has_reset = True
-        infos = self._step_infos()[0]
+        infos = self._step_infos(*self._gathered())[0]
         infos.update(self._reset_infos(episodes))
         mask = mask.copy()
         for key in _MASKED_KEYS:  # the step keys of the sub-envs that reset
@@ -341,12 +341,14 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         sim = self._sim
         next_step = self.autoreset_mode is AutoresetMode.NEXT_STEP
         resetting = np.flatnonzero(self._autoreset) if next_step and self._n_ended else ()
+        values, ends = self._results()
         if len(resetting):  # they reset instead of stepping (their action is ignored)
-            sim.step(a, ~self._autoreset)
+            sim.step(a, values, ends, ~self._autoreset)
             self._start(resetting, {})  # reward 0, not ended, the reset's info
+            n_done = sim.gather(values, ends)
         else:
-            sim.step(a)
-        infos, rewards, (terminated, truncated, done), n_done = self._step_infos()
+            n_done = sim.step(a, values, ends)
+        infos, rewards, (terminated, truncated, done) = self._step_infos(values, ends)
         if self.render_mode is not None:
             self._extend_trails()
         if self.autoreset_mode is not AutoresetMode.SAME_STEP:  # NEXT_STEP or DISABLED
@@ -362,7 +364,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
                 final_obs[i] = {k: v[i].copy() for k, v in obs.items()}
             final_info = _masked(infos, done)
             self._start(ended, {})
-            new = self._step_infos()[0]
+            new = self._step_infos(*self._gathered())[0]
             for key in (*STEP_INFO_KEYS, "time"):
                 infos[key][done] = new[key][done]
             for key in L.REWARD_TERMS:
@@ -408,48 +410,56 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         a, b = self._split
         return {"camera": buf[:, :a], "ego": buf[:, a:b], "path": buf[:, b:]}
 
-    def _step_infos(self) -> tuple:
-        """The step keys of every sub-env's current state, with all-True masks; the rewards,
-        ``(terminated, truncated, done)`` and the number done.
-
-        Every value is a row of one of two fresh arrays the core fills in one call, and the
-        masks are one fresh array shared by every key: a few allocations a step whatever N.
-        """
-        sim = self._sim
+    def _results(self) -> tuple[np.ndarray, np.ndarray]:
+        """Fresh ``(values, ends)`` arrays for the results of every sub-env (unfilled: as
+        :meth:`~vision_avoid_env.core.batch.EpisodeBatch.gather` fills them)."""
         n = self.num_envs
-        values, ends = np.empty((11, n)), np.empty((5, n), dtype=bool)
-        n_done = gather_outcomes(sim.pose, sim.outcome, sim.flags, values, ends)
-        terminated, truncated, success, collision, done = ends
-        everyone = self._everyone.copy()
-        rewards = dict(zip(L.REWARD_TERMS, values[L.R_PROGRESS : L.R_SUCCESS + 1]))
-        rewards.update(dict.fromkeys(_MASKED_REWARDS, everyone))
+        return np.empty((11, n)), np.empty((5, n), dtype=bool)
+
+    def _gathered(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_results` filled with every sub-env's current results."""
+        values, ends = self._results()
+        self._sim.gather(values, ends)
+        return values, ends
+
+    def _step_infos(self, values: np.ndarray, ends: np.ndarray) -> tuple:
+        """The step keys of every sub-env from the results ``values`` and ``ends``, with all-True
+        masks; the rewards and ``(terminated, truncated, done)``.
+
+        Every value is a row of the two fresh arrays the core filled, and the masks are one
+        fresh array shared by every key: a few allocations a step whatever N.
+        """
+        row, end = list(values), list(ends)  # (the rows as views, in one call each)
+        every = self._everyone.copy()
+        rewards = {
+            "progress": row[L.R_PROGRESS], "cross_track": row[L.R_CROSS_TRACK],
+            "danger": row[L.R_DANGER], "collision": row[L.R_COLLISION],
+            "success": row[L.R_SUCCESS],
+        }  # fmt: skip
+        rewards.update(dict.fromkeys(_MASKED_REWARDS, every))
         infos = {
-            "is_success": success,
-            "collision": collision,
-            "cost": values[L.COST],
-            "clearance": values[L.CLEARANCE],
-            "cross_track_error": values[G_CROSS],
-            "progress": values[G_PROGRESS],
-            "time": values[G_TIME],
-            "rewards": rewards,
-        }
-        infos.update(dict.fromkeys(_MASKED_KEYS, everyone))
-        return infos, values[L.REWARD], (terminated, truncated, done), n_done
+            "is_success": end[L.SUCCESS], "collision": end[L.COLLISION], "cost": row[L.COST],
+            "clearance": row[L.CLEARANCE], "cross_track_error": row[G_CROSS],
+            "progress": row[G_PROGRESS], "time": row[G_TIME], "rewards": rewards,
+        }  # fmt: skip
+        infos.update(dict.fromkeys(_MASKED_KEYS, every))
+        terminated, truncated, done = end[L.TERMINATED], end[L.TRUNCATED], end[4]
+        return infos, row[L.REWARD], (terminated, truncated, done)
 
     def _reset_infos(self, episodes: np.ndarray) -> dict:
-        """``path``, ``scenario`` and ``oversize`` (object arrays) of the sub-envs that reset."""
+        """``path``, ``scenario`` and ``oversize`` (object arrays) of the sub-envs that reset, with
+        one mask shared by the three keys."""
         n = self.num_envs
-        out = {}
-        for key in RESET_INFO_KEYS:
-            out[key] = np.full(n, None, dtype=object)
-            out[f"_{key}"] = np.zeros(n, dtype=bool)
-        for i in episodes:
+        mask = np.zeros(n, dtype=bool)
+        mask[episodes] = True
+        paths, names, oversize = (np.empty(n, dtype=object) for _ in RESET_INFO_KEYS)  # (None)
+        for i in episodes.tolist():
             scenario = self._scenarios[i]
-            out["path"][i], out["scenario"][i] = scenario.path, scenario.name
-            out["oversize"][i] = scenario.oversize
-            for key in RESET_INFO_KEYS:
-                out[f"_{key}"][i] = True
-        return out
+            paths[i], names[i], oversize[i] = scenario.path, scenario.name, scenario.oversize
+        return {
+            "path": paths, "_path": mask, "scenario": names, "_scenario": mask,
+            "oversize": oversize, "_oversize": mask,
+        }  # fmt: skip
 
 
 def _masked(infos: dict, mask: np.ndarray) -> dict:

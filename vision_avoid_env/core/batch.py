@@ -21,6 +21,7 @@ from ..scenarios import draw_procedurals, episode_start
 from . import layout as L
 from .episode import (
     PROJECTION_WINDOW,
+    gather_outcomes,
     reset_frames,
     start_episode,
     start_episodes,
@@ -272,12 +273,23 @@ class EpisodeBatch:
         """Take the first camera frame of the just loaded ``episodes`` (int array)."""
         reset_frames(episodes, *self._kernel_arrays())
 
-    def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
-        """Step the ``active`` episodes (all by default) with ``actions`` (float64, (N, 2))."""
-        if not step_episodes(
-            self.everyone if active is None else active, actions, *self._kernel_arrays()
-        ):
+    def step(self, actions: np.ndarray, values: np.ndarray, ends: np.ndarray, active=None) -> int:
+        """Step the ``active`` episodes (all by default) with ``actions`` (float64, (N, 2)); the
+        results of every episode go into ``values`` (11, N) and ``ends`` (bool, (5, N)) as
+        :func:`~vision_avoid_env.core.episode.gather_outcomes` writes them. Returns how many are
+        done."""
+        done = step_episodes(
+            self.everyone if active is None else active, actions, *self._kernel_arrays(), values,
+            ends,
+        )  # fmt: skip
+        if done < 0:
             raise ValueError("actions must be finite")
+        return done
+
+    def gather(self, values: np.ndarray, ends: np.ndarray) -> int:
+        """The results of every episode's last step or reset into ``values`` and ``ends`` (as
+        :meth:`step`); returns how many are done."""
+        return gather_outcomes(self.pose, self.outcome, self.flags, values, ends)
 
     # ------------------------------------------------------------------ reading
     @property

@@ -255,6 +255,33 @@ def frame_of(
     return clearance_of(i, obstacles, truth, n)
 
 
+#: Rows of :func:`gather_outcomes`' float output after the outcome columns.
+G_CROSS, G_TIME, G_PROGRESS = 8, 9, 10
+
+
+@njit(cache=True)
+def gather_outcomes(pose, outcome, flags, values, ends) -> int:
+    """The last step's results of every episode as rows (one array per quantity, for the vector
+    API): ``values`` (11, N) the outcome columns, then cross-track error, time and progress;
+    ``ends`` (5, N) the flags, then ``done`` (terminated or truncated). Returns how many are done."""
+    n = pose.shape[0]
+    for k in range(outcome.shape[1]):  # (row by row: a fourth of the time of episode by episode)
+        for i in range(n):
+            values[k, i] = outcome[i, k]
+    for i in range(n):
+        values[G_CROSS, i] = pose[i, CROSS]
+        values[G_TIME, i] = pose[i, T]
+        values[G_PROGRESS, i] = pose[i, S] / pose[i, LENGTH]
+    for k in range(flags.shape[1]):
+        for i in range(n):
+            ends[k, i] = flags[i, k]
+    done = 0
+    for i in range(n):
+        ends[4, i] = ended = flags[i, TERMINATED] or flags[i, TRUNCATED]
+        done += ended
+    return done
+
+
 @njit(cache=True)
 def finite_actions(active, actions) -> bool:
     """Whether every active episode's action is finite (the others' are ignored)."""
@@ -268,14 +295,17 @@ def finite_actions(active, actions) -> bool:
 def step_episodes(
     active, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
     obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
-) -> bool:  # fmt: skip
-    """Step every episode with ``active[i]``: move, track, frame, judge, observe. False, changing
-    nothing (drawing nothing), when an active episode's action is not finite.
+    values, ends,
+) -> int:  # fmt: skip
+    """Step every episode with ``active[i]``: move, track, frame, judge, observe; then
+    :func:`gather_outcomes` of every episode into ``values`` and ``ends``, whose count of episodes
+    done it returns. -1, changing nothing (drawing nothing), when an active episode's action is
+    not finite.
 
     Every rule takes the whole arrays and the episode's index ``i`` (no row views: each view
     costs numba two atomic reference counts, a fifth of the step when the rows were views)."""
     if not finite_actions(active, actions):
-        return False
+        return -1
     for i in range(pose.shape[0]):
         if not active[i]:
             continue
@@ -291,7 +321,7 @@ def step_episodes(
         )  # fmt: skip
         judge(i, pose, counts, s_old, clearance, pf, pi, outcome, flags)
         observe(i, pose, counts, table, distances, low, high, obs)
-    return True
+    return gather_outcomes(pose, outcome, flags, values, ends)
 
 
 @njit(cache=True)
@@ -313,29 +343,6 @@ def reset_frames(
         for k in range(flags.shape[1]):
             flags[i, k] = False
         observe(i, pose, counts, table, distances, low, high, obs)
-
-
-#: Rows of :func:`gather_outcomes`' float output after the outcome columns.
-G_CROSS, G_TIME, G_PROGRESS = 8, 9, 10
-
-
-@njit(cache=True)
-def gather_outcomes(pose, outcome, flags, values, ends) -> int:
-    """The last step's results of every episode as rows (one array per quantity, for the vector
-    API): ``values`` (11, N) the outcome columns, then cross-track error, time and progress;
-    ``ends`` (5, N) the flags, then ``done`` (terminated or truncated). Returns how many are done."""
-    done = 0
-    for i in range(pose.shape[0]):
-        for k in range(outcome.shape[1]):
-            values[k, i] = outcome[i, k]
-        values[G_CROSS, i] = pose[i, CROSS]
-        values[G_TIME, i] = pose[i, T]
-        values[G_PROGRESS, i] = pose[i, S] / pose[i, LENGTH]
-        for k in range(flags.shape[1]):
-            ends[k, i] = flags[i, k]
-        ends[4, i] = flags[i, TERMINATED] or flags[i, TRUNCATED]
-        done += ends[4, i]
-    return done
 
 
 @njit(cache=True)
