@@ -127,15 +127,16 @@ class Path:
     @classmethod
     def of_samples(cls, samples: np.ndarray, path_at: list[int], steps: list[float]) -> list[Path]:
         """The paths of the core's concatenated samples (4, m), rows ``x, y, psi, kappa``, which
-        the procedural generator's kernels checked finite: path ``k`` is
-        ``samples[:, path_at[k]:path_at[k + 1]]`` of spacing ``steps[k]``, a view (the samples made
-        read-only) instead of a copy."""
-        samples.setflags(write=False)
+        the procedural generator's kernels checked finite: path ``k`` is a read-only copy of
+        ``samples[:, path_at[k]:path_at[k + 1]]`` (its own, so that it frees when it goes) of
+        spacing ``steps[k]``."""
         paths = []
         for k, ds in enumerate(steps):
-            path = cls.__new__(cls)
             a, b = path_at[k], path_at[k + 1]
-            path.x, path.y, path.psi, path.kappa = samples[:, a:b]
+            table = samples[:, a:b].copy()
+            table.setflags(write=False)
+            path = cls.__new__(cls)
+            path.x, path.y, path.psi, path.kappa = table
             path.ds = ds
             path.length = (b - a - 1) * ds
             paths.append(path)

@@ -33,6 +33,8 @@ from .slots import TIME_SLACK
 from .tracking import DISTINCT
 from .unicycle import wrap_angle
 
+#: Episodes drawn and loaded per pair of kernel calls at a procedural reset.
+START_CHUNK = 16
 #: Bound of the odometry position in the observation (m).
 WORLD_BOUND = 1.0e4
 
@@ -188,44 +190,42 @@ class EpisodeBatch:
 
     def _start_procedural(self, episodes: np.ndarray) -> list:
         """Draw and load procedural scenarios into ``episodes``, from the path start: two kernel
-        calls whatever their number (the draws, then the loads)."""
+        calls (the draws, then the loads) per :data:`START_CHUNK` episodes, so that the kernels'
+        concatenated samples stay small."""
         cfg = self.config
-        scenarios, arrays = draw_procedurals(
-            self.streams, episodes, cfg.scenario, cfg.task, cfg.robot.radius
-        )
-        samples, path_at, steps, centres, radii, obstacle_at = arrays
-        self._obstacle_arrays(max(len(scenario.radii) for scenario in scenarios))
-        self._table_width(max(scenario.path.x.size for scenario in scenarios))
-        for i, scenario in zip(episodes.tolist(), scenarios, strict=True):
-            self.paths[i] = scenario.path
-        task = cfg.task
-        if (
-            start_episodes(
-                episodes,
-                samples,
-                path_at,
-                steps,
-                centres,
-                radii,
-                obstacle_at,
-                task.time_limit_factor,
-                cfg.robot.nominal_speed,
-                self.pf,
-                self.pi,
-                self.pose,
-                self.counts,
-                self.table,
-                self.obstacles,
-                self.dropout_state,
-                self.obstacle_slot,
-                self.slot_obstacle,
-                self.slot_times,
-                self.truth,
-                self.streams,
-            )  # fmt: skip
-            >= 0
-        ):
-            raise ValueError(DISTINCT)
+        scenarios = []
+        for first in range(0, episodes.size, START_CHUNK):
+            chunk = episodes[first : first + START_CHUNK]
+            drawn, arrays = draw_procedurals(
+                self.streams, chunk, cfg.scenario, cfg.task, cfg.robot.radius
+            )
+            self._obstacle_arrays(max(len(scenario.radii) for scenario in drawn))
+            self._table_width(max(scenario.path.x.size for scenario in drawn))
+            for i, scenario in zip(chunk.tolist(), drawn, strict=True):
+                self.paths[i] = scenario.path
+            if (
+                start_episodes(
+                    chunk,
+                    *arrays,
+                    cfg.task.time_limit_factor,
+                    cfg.robot.nominal_speed,
+                    self.pf,
+                    self.pi,
+                    self.pose,
+                    self.counts,
+                    self.table,
+                    self.obstacles,
+                    self.dropout_state,
+                    self.obstacle_slot,
+                    self.slot_obstacle,
+                    self.slot_times,
+                    self.truth,
+                    self.streams,
+                )  # fmt: skip
+                >= 0
+            ):
+                raise ValueError(DISTINCT)
+            scenarios += drawn
         return scenarios
 
     def load(self, i: int, scenario, start_pose=None) -> None:
