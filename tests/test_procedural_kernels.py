@@ -117,16 +117,22 @@ def _digest(cfg, seeds):
             p = sc.path
             for a in (p.x, p.y, p.psi, p.kappa, p.s, sc.centres, sc.radii):
                 h.update(np.ascontiguousarray(a).tobytes())
-            h.update(repr((p.ds, p.length, sc.oversize, sc.name)).encode())
+            oversize = tuple(int(i) for i in sc.oversize)  # (whatever the integers' type)
+            h.update(repr((p.ds, p.length, oversize, sc.name)).encode())
         h.update(np.float64(rng.random()).tobytes())
     return h.hexdigest()
 
 
 #: Digests of the pure-Python generator (before the kernels) over seeds 0..2999: the default
 #: config, and one with 0 to 8 obstacles, oversize ones, sharp turns and short chords (retries).
+#: Recorded by running that generator (the tree of git a008f32^) in this venv (NumPy 2.4.6,
+#: x86-64 without AVX-512); the kernels give the same digests. The first recording (a008f32)
+#: came from another venv or machine, on which the same generator gave other last bits (which
+#: float routine differed, NumPy's SIMD loops or libm, is not known): these pin the kernels'
+#: scenarios, equal to the pure-Python generator's where NumPy computes as here.
 RECORDED = {
-    "default": "41cc9e3ae6162f89e887d6f59f1e59b05407cf13d7d4eeae2b5c04e39754436a",
-    "busy": "d035c69c85d1dbd42e4b66252e3d06b34cd80c169b9ab2318b7442c6b61d8b69",
+    "default": "5ea69d1d42d615af13802d207907323f83e53fe4ac4e899839f37f2691a391a4",
+    "busy": "0cd06069d8182e79994e3e6a6c3c8593e8c543e9cf5db1ea70509f80a7d21eff",
 }
 BUSY = {
     "n_obstacles_min": 0,
