@@ -22,8 +22,8 @@ from vision_avoid_env.camera import (
     noise_factors,
     true_angles,
 )
-from vision_avoid_env.core.camera import measure, true_frame, visibility
-from vision_avoid_env.core.layout import REASON
+from vision_avoid_env.core.camera import measure, true_frames, visibilities
+from vision_avoid_env.core.layout import N_POSE, PSI, REASON
 from vision_avoid_env.dropout import (
     BernoulliDropout,
     MarkovDropout,
@@ -227,10 +227,12 @@ def _reasons(centres, radii, fov=2 * np.pi, sensor_range=5.0, occlusion=True, ps
     centres, radii = np.array(centres, float).reshape(-1, 2), np.array(radii, float)
     obstacles = np.column_stack([centres, radii])
     n = radii.size
-    obstacles, truth = obstacles[None], np.zeros((1, 4, n))  # (one episode)
-    true_frame(0, 0.0, 0.0, psi, obstacles, n, 0, truth)
+    one, counts, pose = np.zeros(1, dtype=np.int64), np.array([n]), np.zeros((1, N_POSE))
+    obstacles, truth = obstacles[None], np.zeros((1, 4, n))  # (one episode, at the origin)
+    pose[0, PSI] = psi
+    true_frames(one, pose, counts, obstacles, 0, truth)
     half = 0.5 * fov if fov < 2 * np.pi else np.inf
-    visibility(0, 0.0, 0.0, obstacles, n, sensor_range, half, occlusion, truth)
+    visibilities(one, pose, counts, obstacles, sensor_range, half, occlusion, truth)
     return truth[0, REASON].astype(np.int8)
 
 

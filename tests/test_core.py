@@ -29,7 +29,7 @@ def test_the_step_is_a_compiled_kernel():
     from numba.core.registry import CPUDispatcher
 
     assert isinstance(episode.step_episodes, CPUDispatcher)
-    assert isinstance(episode.camera_frame, CPUDispatcher)
+    assert isinstance(episode.camera_frames, CPUDispatcher)
 
 
 @pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="runs itself that way")

@@ -27,16 +27,19 @@ class TrackSlots:
         truth = np.zeros((1, 4, self.n))
         truth[0, REASON] = np.where(detected, VISIBLE, OUT_OF_RANGE)
         self.now += dt
-        self.n_bound = update_slots(
-            0, truth, self.n, self.now, self.release_after, self.slot_obstacle,
-            self.obstacle_slot, self.times, self.n_bound,
+        n_bound = np.array([self.n_bound])
+        update_slots(
+            np.zeros(1, dtype=np.int64), truth, np.array([self.n]), np.array([self.now]),
+            self.release_after, self.slot_obstacle, self.obstacle_slot, self.times, n_bound,
         )  # fmt: skip
+        self.n_bound = int(n_bound[0])
         return self.slot_obstacle[0].copy()
 
     def _times(self, column):
+        times = self.times[0]
         return np.array(
             [
-                slot_times(0, self.slot_obstacle, self.times, j, self.now, self.cap)[column]
+                slot_times(self.slot_obstacle[0, j], *times[j], self.now, self.cap)[column]
                 for j in range(self.n_slots)
             ]
         )

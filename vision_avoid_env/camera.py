@@ -114,8 +114,8 @@ def draw_frame_uniforms(rng: np.random.Generator, n: int, noise_model: str, leve
     code, scale, shift = noise_parameters(noise_model, level)
     block = np.empty((FRAMES_PER_DRAW, 3, n))
     stream = stream_of(rng)
-    for frame in block:
-        frame_uniforms(stream, n, code, scale, shift, frame)
+    for frame in range(FRAMES_PER_DRAW):
+        frame_uniforms(stream, n, code, scale, shift, block, frame)
     restore(rng, stream)
     return block
 

@@ -7,7 +7,7 @@ obstacle and advances once per camera frame, consuming exactly one uniform numbe
 frame, so the camera's random stream does not depend on the model. A model here holds its
 parameters (validated), draws its initial state at reset (:meth:`~DropoutModel.initial_state`)
 and can be stepped on its own (:meth:`~DropoutModel.step`, for studies); the per-frame transition
-is the core's :func:`~vision_avoid_env.core.dropout.advance_dropout`, which the envs run.
+is the core's :func:`~vision_avoid_env.core.dropout.advance_dropouts`, which the envs run.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .core.dropout import advance_dropout, initial_dropout
+from .core.dropout import advance_dropouts, initial_dropout
 from .core.layout import DROPOUT_CODES, LOST, STATE
 from .core.pcg64 import restore, stream_of
 
@@ -86,11 +86,12 @@ class DropoutModel:
     def advance(self, u: np.ndarray) -> np.ndarray:
         """Advance one frame with the frame's ``n`` uniforms ``u``; return ``lost`` (fresh)."""
         n = self._state.shape[0]
-        advance_dropout(
-            0, DROPOUT_CODES[self.kind], self._state[None], np.asarray(u, dtype=float).reshape(1, -1),
-            0, n, self.frames_per_period, self.lost_frames_per_period, self.p, self.p_recover,
+        advance_dropouts(
+            np.zeros(1, dtype=np.int64), DROPOUT_CODES[self.kind], np.array([n]),
+            self._state[None], np.asarray(u, dtype=float).reshape(1, 1, -1), 0,
+            self.frames_per_period, self.lost_frames_per_period, self.p, self.p_recover,
             self.p_lose,
-        )  # fmt: skip
+        )  # one episode, its frame's uniforms as row 0  # fmt: skip
         return self._state[:, LOST].astype(bool)
 
 

@@ -43,12 +43,11 @@ is the core with N = 1 plus the Gymnasium ``Env`` API,
 :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv` the core with N plus the ``VectorEnv``
 API.
 
-Calling convention. A rule takes the batch's whole ``(N, ...)`` arrays and the episode's index
-``i`` and reads scalars ``a[i, ...]``: no row views in the loop over episodes. The rules the step
-runs are compiled ``inline="always"`` into :func:`~vision_avoid_env.core.episode.step_episodes`:
-numba counts a reference (two atomic operations) for every array a call passes, which made a
-quarter of the step when each rule was a call on row views (``perf``; inlining removes most of
-them).
+Calling convention. A rule takes the batch's whole ``(N, ...)`` arrays and the episodes it
+applies to, and its loop body reads one episode's scalars ``a[i, ...]``: no row views, and no call
+per episode that passes arrays. Numba counts a reference (two atomic operations) for every array
+a call passes; with the rules as calls on each episode's rows inside one loop over episodes,
+those counts made a quarter of the step (``perf``).
 
 Random streams. Every episode's numbers come from one PCG64 stream, NumPy's default bit
 generator reproduced bit for bit inside the kernels (:mod:`~vision_avoid_env.core.pcg64`): the

@@ -148,7 +148,7 @@ class EpisodeBatch:
         self.dropout_state = grown("dropout_state", (n, n_max, 2), 0, np.int64, 1)
         self.obstacle_slot = grown("obstacle_slot", (n, n_max), -1, np.int64, 1)
         self.truth = grown("truth", (n, 4, n_max), 0.0, float, 2)
-        self.u = np.zeros((3, n_max))  # a frame's random numbers (scratch)
+        self.u = np.zeros((n, 3, n_max))  # each episode's numbers of a frame (scratch)
         self.n_max = n_max
         self._arrays = None
 

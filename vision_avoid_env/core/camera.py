@@ -35,9 +35,12 @@ from .layout import (
     OCCLUDED,
     OUT_OF_FOV,
     OUT_OF_RANGE,
+    PSI,
     RADIUS,
     REASON,
     VISIBLE,
+    X,
+    Y,
     Z,
 )
 from .unicycle import wrap_angle
@@ -57,49 +60,54 @@ def eq14(zx: float, zy: float, psi: float, radius: float, z: float, geometry: in
     return alpha + alpha, beta
 
 
-@njit(cache=True, inline="always")
-def true_frame(i, x, y, psi, obstacles, n, geometry, truth):
-    """Range and noise-free Eq. (14) angles of episode ``i``'s first ``n`` obstacles into
-    ``truth[i]``."""
-    for j in range(n):
-        zx, zy = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y
-        z = math.sqrt(zx * zx + zy * zy)
-        alpha, beta = eq14(zx, zy, psi, obstacles[i, j, RADIUS], z, geometry)
-        truth[i, Z, j], truth[i, ALPHA, j], truth[i, BETA, j] = z, alpha, beta
+@njit(cache=True)
+def true_frames(episodes, pose, n, obstacles, geometry, truth):
+    """Range and noise-free Eq. (14) angles of the first ``n[i]`` obstacles of each episode ``i``
+    of ``episodes`` into ``truth[i]``."""
+    for i in episodes:
+        x, y, psi = pose[i, X], pose[i, Y], pose[i, PSI]
+        for j in range(n[i]):
+            zx, zy = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y
+            z = math.sqrt(zx * zx + zy * zy)
+            alpha, beta = eq14(zx, zy, psi, obstacles[i, j, RADIUS], z, geometry)
+            truth[i, Z, j], truth[i, ALPHA, j], truth[i, BETA, j] = z, alpha, beta
 
 
-@njit(cache=True, inline="always")
-def visibility(i, x, y, obstacles, n, sensor_range, half_fov, occlusion, truth) -> None:
-    """Reason code of each of episode ``i``'s first ``n`` obstacles (range, field of view,
-    occlusion) into ``truth[i, REASON]``, from the ranges and bearings :func:`true_frame` wrote."""
-    in_range = 0
-    candidates = 0
-    for j in range(n):
-        if truth[i, Z, j] > sensor_range:
-            truth[i, REASON, j] = OUT_OF_RANGE
-        else:
-            in_range += 1
-            if abs(truth[i, BETA, j]) <= half_fov:
-                truth[i, REASON, j] = VISIBLE
-                candidates += 1
+@njit(cache=True)
+def visibilities(episodes, pose, n, obstacles, sensor_range, half_fov, occlusion, truth) -> None:
+    """Reason code of each of the first ``n[i]`` obstacles of each episode ``i`` of ``episodes``
+    (range, field of view, occlusion) into ``truth[i, REASON]``, from the ranges and bearings
+    :func:`true_frames` wrote."""
+    for i in episodes:
+        x, y = pose[i, X], pose[i, Y]
+        in_range = 0
+        candidates = 0
+        for j in range(n[i]):
+            if truth[i, Z, j] > sensor_range:
+                truth[i, REASON, j] = OUT_OF_RANGE
             else:
-                truth[i, REASON, j] = OUT_OF_FOV
-    if not occlusion or candidates == 0 or in_range < 2:
-        return
-    for j in range(n):
-        if truth[i, REASON, j] != VISIBLE:
+                in_range += 1
+                if abs(truth[i, BETA, j]) <= half_fov:
+                    truth[i, REASON, j] = VISIBLE
+                    candidates += 1
+                else:
+                    truth[i, REASON, j] = OUT_OF_FOV
+        if not occlusion or candidates == 0 or in_range < 2:
             continue
-        zx, zy, z = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y, truth[i, Z, j]
-        for k in range(n):
-            z_k = truth[i, Z, k]
-            if truth[i, REASON, k] == OUT_OF_RANGE or not z_k < z:
+        for j in range(n[i]):
+            if truth[i, REASON, j] != VISIBLE:
                 continue
-            radius = obstacles[i, k, RADIUS]
-            ratio = radius / max(z_k, radius)
-            reach = math.sqrt(1.0 - ratio * ratio) * z_k  # z_k cos(asin(L_k / z_k))
-            if zx * (obstacles[i, k, CX] - x) + zy * (obstacles[i, k, CY] - y) > z * reach:
-                truth[i, REASON, j] = OCCLUDED
-                break
+            zx, zy, z = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y, truth[i, Z, j]
+            for k in range(n[i]):
+                z_k = truth[i, Z, k]
+                if truth[i, REASON, k] == OUT_OF_RANGE or not z_k < z:
+                    continue
+                radius = obstacles[i, k, RADIUS]
+                ratio = radius / max(z_k, radius)
+                reach = math.sqrt(1.0 - ratio * ratio) * z_k  # z_k cos(asin(L_k / z_k))
+                if zx * (obstacles[i, k, CX] - x) + zy * (obstacles[i, k, CY] - y) > z * reach:
+                    truth[i, REASON, j] = OCCLUDED
+                    break
 
 
 @njit(cache=True)

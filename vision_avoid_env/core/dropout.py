@@ -40,22 +40,24 @@ def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
         state[j, LOST] = 0
 
 
-@njit(cache=True, inline="always")
-def advance_dropout(
-    i, kind, state, u, row, n, frames_per_period, lost_frames, p_loss, p_recover, p_lose
+@njit(cache=True)
+def advance_dropouts(
+    episodes, kind, n, state, u, row, frames_per_period, lost_frames, p_loss, p_recover, p_lose
 ):
-    """Advance episode ``i``'s first ``n`` obstacles' model one frame: ``state[i, :, LOST]`` says
-    which are lost (``state`` int64 (N, n_max, 2), ``u[row]`` the frame's uniforms)."""
-    for j in range(n):
-        if kind == 0:
-            lost = False
-        elif kind == 1:
-            phase = state[i, j, STATE]
-            lost = phase < lost_frames
-            state[i, j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
-        elif kind == 2:
-            lost = u[row, j] < p_loss
-        else:
-            lost = u[row, j] >= p_recover if state[i, j, STATE] else u[row, j] < p_lose
-            state[i, j, STATE] = lost
-        state[i, j, LOST] = lost
+    """Advance the model of the first ``n[i]`` obstacles of each episode ``i`` of ``episodes``
+    one frame: ``state[i, :, LOST]`` says which are lost (``state`` int64 (N, n_max, 2),
+    ``u[i, row]`` the frame's uniforms)."""
+    for i in episodes:
+        for j in range(n[i]):
+            if kind == 0:
+                lost = False
+            elif kind == 1:
+                phase = state[i, j, STATE]
+                lost = phase < lost_frames
+                state[i, j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
+            elif kind == 2:
+                lost = u[i, row, j] < p_loss
+            else:
+                lost = u[i, row, j] >= p_recover if state[i, j, STATE] else u[i, row, j] < p_lose
+                state[i, j, STATE] = lost
+            state[i, j, LOST] = lost

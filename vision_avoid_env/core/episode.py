@@ -1,10 +1,12 @@
-"""One step of N episodes: the loop over episodes outside, the rules in order inside.
+"""One step of N episodes: the rules in order, each a loop over the episodes.
 
-:func:`step_episodes` moves each robot (Eq. 3), tracks its path, takes the camera frame
-(:func:`camera_frame`: Eq. 14, visibility, drop-outs Eq. 33, track slots), judges the step
-(:func:`judge`: reward terms, termination, truncation) and writes the observation
-(:func:`observe`). :func:`reset_frames` takes the first frame of episodes that were just loaded.
-Arrays are those of :mod:`~vision_avoid_env.core.layout`, written in place.
+:func:`step_episodes` moves each robot (Eq. 3) and tracks its path (:func:`moves`), takes the
+camera frame (:func:`camera_frames`: its numbers, Eq. 14, visibility, drop-outs Eq. 33, track
+slots, the camera rows, the clearance), judges the step (:func:`judge`: reward terms,
+termination, truncation) and writes the observation (:func:`observe`). :func:`reset_frames`
+takes the first frame of episodes that were just loaded. Arrays are those of
+:mod:`~vision_avoid_env.core.layout`, written in place; each rule reads one episode at a time,
+``a[i, ...]`` for the episode ``i`` of its loop.
 """
 
 from __future__ import annotations
@@ -14,11 +16,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .camera import measure, true_frame, visibility
-from .dropout import advance_dropout, initial_dropout
+from .camera import measure, true_frames, visibilities
+from .dropout import advance_dropouts, initial_dropout
 from .layout import (
     ALPHA,
     BETA,
+    BOUND_AT,
     CAM,
     CLEARANCE,
     COLLISION,
@@ -41,6 +44,7 @@ from .layout import (
     HALF_FOV,
     HEADING,
     LAST,
+    LAST_SEEN,
     LENGTH,
     LOSS_FRACTION,
     LOST,
@@ -69,6 +73,7 @@ from .layout import (
     REWARD,
     ROBOT_RADIUS,
     ROW,
+    S_OLD,
     SAFETY,
     SENSOR_RANGE,
     STEPS,
@@ -100,126 +105,24 @@ from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
-@njit(cache=True, inline="always")
-def move(i, pose, actions, pf) -> None:
-    """Map episode ``i``'s action ``(speed, turn)`` (clipped to [-1, 1]) onto ``(v, r)`` and
-    integrate Eq. (3) over ``dt``."""
-    a0 = min(max(actions[i, 0], -1.0), 1.0)
-    a1 = min(max(actions[i, 1], -1.0), 1.0)
-    pose[i, V] = v = pf[V_MID] + a0 * pf[V_HALF]
-    pose[i, R] = r = a1 * pf[R_MAX]
-    x, y, psi = arc_step(pose[i, X], pose[i, Y], pose[i, PSI], v, r, pf[DT])
-    pose[i, X], pose[i, Y], pose[i, PSI] = x, y, wrap_angle(psi)
-    pose[i, T] += pf[DT]
-
-
-@njit(cache=True, inline="always")
-def camera_frame(
-    i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth,
-    obs,
-):  # fmt: skip
-    """One camera frame of episode ``i``: truth, visibility, drop-outs, slots, the per-slot rows.
-
-    ``u`` is the frame's (3, n_max) random numbers: noise factors of alpha and beta, drop-out
-    uniforms. ``obs[i]`` receives ``[s, alpha, beta, time_since_seen, track_age]`` per slot.
-    """
-    n = counts[i, N_OBSTACLES]
-    x, y = pose[i, X], pose[i, Y]
-    true_frame(i, x, y, pose[i, PSI], obstacles, n, pi[GEOMETRY], truth)
-    visibility(i, x, y, obstacles, n, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
-    advance_dropout(
-        i, pi[DROPOUT_KIND], dropout, u, 2, n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
-        pf[P_LOSS], pf[P_RECOVER], pf[P_LOSE],
-    )  # fmt: skip
-    for j in range(n):
-        if truth[i, REASON, j] == VISIBLE and dropout[i, j, LOST]:
-            truth[i, REASON, j] = DROPPED
-    pose[i, NOW] += pf[DT]
-    now, cap = pose[i, NOW], pf[TIME_CAP]
-    counts[i, N_BOUND] = update_slots(
-        i, truth, n, now, pf[RELEASE_AFTER], slot_obstacle, obstacle_slot, times,
-        counts[i, N_BOUND],
-    )  # fmt: skip
-    for slot in range(slot_obstacle.shape[1]):
-        obstacle = slot_obstacle[i, slot]
-        since, age = slot_times(i, slot_obstacle, times, slot, now, cap)
-        obs[i, 5 * slot + 3], obs[i, 5 * slot + 4] = since, age
-        if obstacle >= 0 and truth[i, REASON, obstacle] == VISIBLE:
-            alpha, beta = truth[i, ALPHA, obstacle], truth[i, BETA, obstacle]
-            if pi[NOISE]:
-                alpha, beta = measure(alpha, beta, u[0, obstacle], u[1, obstacle])
-            obs[i, 5 * slot], obs[i, 5 * slot + 1], obs[i, 5 * slot + 2] = 1.0, alpha, beta
-        else:
-            obs[i, 5 * slot] = obs[i, 5 * slot + 1] = obs[i, 5 * slot + 2] = 0.0
-
-
-@njit(cache=True, inline="always")
-def clearance_of(i, obstacles, truth, n) -> float:
-    """Distance from episode ``i``'s robot centre to the nearest obstacle surface (m), inf
-    without any."""
-    clearance = math.inf
-    for j in range(n):
-        gap = truth[i, Z, j] - obstacles[i, j, RADIUS]
-        if gap < clearance:
-            clearance = gap
-    return clearance
-
-
-@njit(cache=True, inline="always")
-def judge(i, pose, counts, s_old, clearance, pf, pi, outcome, flags) -> None:
-    """Reward terms, termination (collision, success) and truncation (time, corridor) of
-    episode ``i``'s step.
-
-    Collision when the robot disc touches an obstacle (``clearance < radius``); cost 1 inside a
-    danger zone ``L_i + d`` (``clearance < d``); success within the goal tolerance without a
-    collision. Rewards: ``w_progress ds``, ``-w_cross_track |e| dt``, ``-w_danger cost dt``,
-    ``-w_collision``, ``+w_success``. Truncation at the time limit or outside the corridor (unless
-    terminated), and after ``pi[MAX_STEPS]`` steps when that is positive (as Gymnasium's
-    ``TimeLimit``, terminated or not).
-    """
-    dt = pf[DT]
-    collision = clearance < pf[ROBOT_RADIUS]
-    cost = 1.0 if clearance < pf[SAFETY] else 0.0
-    gx, gy = pose[i, GOAL_X] - pose[i, X], pose[i, GOAL_Y] - pose[i, Y]
-    success = not collision and gx * gx + gy * gy <= pf[GOAL_TOL2]
-    progress = pf[W_PROGRESS] * (pose[i, S] - s_old)
-    cross_track = -pf[W_CROSS_TRACK] * abs(pose[i, CROSS]) * dt
-    danger = -pf[W_DANGER] * cost * dt
-    hit = -pf[W_COLLISION] if collision else 0.0
-    goal = pf[W_SUCCESS] if success else 0.0
-    outcome[i, R_PROGRESS], outcome[i, R_CROSS_TRACK] = progress, cross_track
-    outcome[i, R_DANGER], outcome[i, R_COLLISION], outcome[i, R_SUCCESS] = danger, hit, goal
-    outcome[i, REWARD] = progress + cross_track + danger + hit + goal
-    outcome[i, CLEARANCE], outcome[i, COST] = clearance, cost
-    terminated = collision or success
-    flags[i, TERMINATED], flags[i, SUCCESS], flags[i, COLLISION] = terminated, success, collision
-    steps = counts[i, STEPS]
-    flags[i, TRUNCATED] = (
-        not terminated
-        and (pose[i, T] >= pose[i, TIME_LIMIT] - 1e-9 or abs(pose[i, CROSS]) > pf[CORRIDOR])
-    ) or (pi[MAX_STEPS] > 0 and steps >= pi[MAX_STEPS])
-
-
-@njit(cache=True, inline="always")
-def observe(i, pose, counts, table, distances, low, high, obs) -> None:
-    """Episode ``i``'s observation after the camera rows (already in ``obs[i]``): ego, path
-    part, then every entry clipped to the space's bounds (float32)."""
-    a = obs.shape[1] - 8 - 2 * distances.shape[0]  # where the ego part starts
-    psi = pose[i, PSI]
-    obs[i, a], obs[i, a + 1], obs[i, a + 2] = pose[i, X], pose[i, Y], psi
-    obs[i, a + 3], obs[i, a + 4], obs[i, a + 5] = pose[i, V], pose[i, R], pose[i, CROSS]
-    obs[i, a + 6] = wrap_angle(psi - pose[i, HEADING])
-    obs[i, a + 7] = pose[i, S] / pose[i, LENGTH]
-    preview(
-        table, i, counts[i, LAST], pose[i, DS], pose[i, LENGTH], pose[i, X], pose[i, Y],
-        math.cos(psi), math.sin(psi), pose[i, S], distances, obs, a + 8,
-    )  # fmt: skip
-    for k in range(obs.shape[1]):
-        value = obs[i, k]
-        if value > high[k]:
-            obs[i, k] = high[k]
-        if value < low[k]:
-            obs[i, k] = low[k]
+@njit(cache=True)
+def moves(episodes, actions, pf, pose, counts, table) -> None:
+    """Each episode ``i`` of ``episodes``: its action ``(speed, turn)`` (clipped to [-1, 1])
+    mapped onto ``(v, r)``, Eq. (3) integrated over ``dt``, its path tracked (``S_OLD`` keeps the
+    abscissa before the step)."""
+    for i in episodes:
+        a0 = min(max(actions[i, 0], -1.0), 1.0)
+        a1 = min(max(actions[i, 1], -1.0), 1.0)
+        pose[i, V] = v = pf[V_MID] + a0 * pf[V_HALF]
+        pose[i, R] = r = a1 * pf[R_MAX]
+        x, y, psi = arc_step(pose[i, X], pose[i, Y], pose[i, PSI], v, r, pf[DT])
+        pose[i, X], pose[i, Y], pose[i, PSI] = x, y, wrap_angle(psi)
+        pose[i, T] += pf[DT]
+        counts[i, STEPS] += 1
+        pose[i, S_OLD] = s_old = pose[i, S]
+        pose[i, S], pose[i, CROSS], pose[i, HEADING] = track(
+            table, i, counts[i, LAST], pose[i, DS], x, y, s_old
+        )
 
 
 @njit(cache=True)
@@ -231,28 +134,137 @@ def start_block(i, streams, n) -> None:
     advance(streams[i, GEN], 3 * n * FRAMES_PER_DRAW)
 
 
-@njit(cache=True, inline="always")
-def frame_of(
-    i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams, truth, obs,
-    u, cam, pf, pi,
+@njit(cache=True)
+def frame_numbers(episodes, n, counts, streams, cam, u, pf, pi) -> None:
+    """The next frame's numbers of each episode ``i`` of ``episodes`` from its camera stream into
+    ``u[i]`` (``cam`` scratch for the stream's words), the block started again when spent."""
+    for i in episodes:
+        if counts[i, ROW] == FRAMES_PER_DRAW:
+            start_block(i, streams, n[i])
+            counts[i, ROW] = 0
+        counts[i, ROW] += 1
+        for k in range(cam.shape[0]):  # (drawn from a scratch copy: no view of the batch's row)
+            cam[k] = streams[i, CAM, k]
+        frame_uniforms(cam, n[i], pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u, i)
+        for k in range(cam.shape[0]):
+            streams[i, CAM, k] = cam[k]
+
+
+@njit(cache=True)
+def camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs) -> None:
+    """Each episode's ``[s, alpha, beta, time_since_seen, track_age]`` per slot into ``obs[i]``:
+    a slot whose obstacle is detected reports its angles, measured with the frame's noise
+    factors ``u[i, 0:2]`` when the camera is noisy."""
+    cap = pf[TIME_CAP]
+    for i in episodes:
+        for slot in range(slot_obstacle.shape[1]):
+            obstacle = slot_obstacle[i, slot]
+            since, age = slot_times(
+                obstacle, times[i, slot, LAST_SEEN], times[i, slot, BOUND_AT], now[i], cap
+            )
+            obs[i, 5 * slot + 3], obs[i, 5 * slot + 4] = since, age
+            if obstacle >= 0 and truth[i, REASON, obstacle] == VISIBLE:
+                alpha, beta = truth[i, ALPHA, obstacle], truth[i, BETA, obstacle]
+                if pi[NOISE]:
+                    alpha, beta = measure(alpha, beta, u[i, 0, obstacle], u[i, 1, obstacle])
+                obs[i, 5 * slot], obs[i, 5 * slot + 1], obs[i, 5 * slot + 2] = 1.0, alpha, beta
+            else:
+                obs[i, 5 * slot] = obs[i, 5 * slot + 1] = obs[i, 5 * slot + 2] = 0.0
+
+
+@njit(cache=True)
+def camera_frames(
+    episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
+    streams, truth, obs, outcome, u, cam,
 ):  # fmt: skip
-    """Episode ``i``'s camera frame with the next numbers of its camera stream (``u`` (3, n_max)
-    and ``cam`` (the stream's words) scratch); returns the clearance (m)."""
-    n = counts[i, N_OBSTACLES]
-    if counts[i, ROW] == FRAMES_PER_DRAW:
-        start_block(i, streams, n)
-        counts[i, ROW] = 0
-    counts[i, ROW] += 1
-    for k in range(cam.shape[0]):  # (drawn from a scratch copy: no view of the batch's row)
-        cam[k] = streams[i, CAM, k]
-    frame_uniforms(cam, n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
-    for k in range(cam.shape[0]):
-        streams[i, CAM, k] = cam[k]
-    camera_frame(
-        i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi,
-        truth, obs,
+    """One camera frame of each episode of ``episodes``: its numbers, truth, visibility,
+    drop-outs (naturally visible but lost: ``DROPPED``), slots, the per-slot rows of ``obs`` and
+    the clearance (``outcome[i, CLEARANCE]``: distance from the robot centre to the nearest
+    obstacle surface, m, inf without any)."""
+    n, now = counts[:, N_OBSTACLES], pose[:, NOW]
+    frame_numbers(episodes, n, counts, streams, cam, u, pf, pi)
+    true_frames(episodes, pose, n, obstacles, pi[GEOMETRY], truth)
+    visibilities(episodes, pose, n, obstacles, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
+    advance_dropouts(
+        episodes, pi[DROPOUT_KIND], n, dropout, u, 2, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
+        pf[P_LOSS], pf[P_RECOVER], pf[P_LOSE],
     )  # fmt: skip
-    return clearance_of(i, obstacles, truth, n)
+    for i in episodes:
+        clearance = math.inf
+        for j in range(n[i]):
+            if truth[i, REASON, j] == VISIBLE and dropout[i, j, LOST]:
+                truth[i, REASON, j] = DROPPED
+            gap = truth[i, Z, j] - obstacles[i, j, RADIUS]
+            if gap < clearance:
+                clearance = gap
+        outcome[i, CLEARANCE] = clearance
+        now[i] += pf[DT]
+    update_slots(
+        episodes, truth, n, now, pf[RELEASE_AFTER], slot_obstacle, obstacle_slot, times,
+        counts[:, N_BOUND],
+    )  # fmt: skip
+    camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs)
+
+
+@njit(cache=True)
+def judge(episodes, pose, counts, pf, pi, outcome, flags) -> None:
+    """Reward terms, termination (collision, success) and truncation (time, corridor) of each
+    episode's step (its clearance in ``outcome[i, CLEARANCE]``).
+
+    Collision when the robot disc touches an obstacle (``clearance < radius``); cost 1 inside a
+    danger zone ``L_i + d`` (``clearance < d``); success within the goal tolerance without a
+    collision. Rewards: ``w_progress ds``, ``-w_cross_track |e| dt``, ``-w_danger cost dt``,
+    ``-w_collision``, ``+w_success``. Truncation at the time limit or outside the corridor (unless
+    terminated), and after ``pi[MAX_STEPS]`` steps when that is positive (as Gymnasium's
+    ``TimeLimit``, terminated or not).
+    """
+    dt = pf[DT]
+    for i in episodes:
+        clearance = outcome[i, CLEARANCE]
+        collision = clearance < pf[ROBOT_RADIUS]
+        cost = 1.0 if clearance < pf[SAFETY] else 0.0
+        gx, gy = pose[i, GOAL_X] - pose[i, X], pose[i, GOAL_Y] - pose[i, Y]
+        success = not collision and gx * gx + gy * gy <= pf[GOAL_TOL2]
+        progress = pf[W_PROGRESS] * (pose[i, S] - pose[i, S_OLD])
+        cross_track = -pf[W_CROSS_TRACK] * abs(pose[i, CROSS]) * dt
+        danger = -pf[W_DANGER] * cost * dt
+        hit = -pf[W_COLLISION] if collision else 0.0
+        goal = pf[W_SUCCESS] if success else 0.0
+        outcome[i, R_PROGRESS], outcome[i, R_CROSS_TRACK] = progress, cross_track
+        outcome[i, R_DANGER], outcome[i, R_COLLISION], outcome[i, R_SUCCESS] = danger, hit, goal
+        outcome[i, REWARD] = progress + cross_track + danger + hit + goal
+        outcome[i, COST] = cost
+        terminated = collision or success
+        flags[i, TERMINATED], flags[i, SUCCESS] = terminated, success
+        flags[i, COLLISION] = collision
+        steps = counts[i, STEPS]
+        flags[i, TRUNCATED] = (
+            not terminated
+            and (pose[i, T] >= pose[i, TIME_LIMIT] - 1e-9 or abs(pose[i, CROSS]) > pf[CORRIDOR])
+        ) or (pi[MAX_STEPS] > 0 and steps >= pi[MAX_STEPS])
+
+
+@njit(cache=True)
+def observe(episodes, pose, counts, table, distances, low, high, obs) -> None:
+    """Each episode's observation after the camera rows (already in ``obs[i]``): ego, path
+    part, then every entry clipped to the space's bounds (float32)."""
+    a = obs.shape[1] - 8 - 2 * distances.shape[0]  # where the ego part starts
+    for i in episodes:
+        psi = pose[i, PSI]
+        obs[i, a], obs[i, a + 1], obs[i, a + 2] = pose[i, X], pose[i, Y], psi
+        obs[i, a + 3], obs[i, a + 4], obs[i, a + 5] = pose[i, V], pose[i, R], pose[i, CROSS]
+        obs[i, a + 6] = wrap_angle(psi - pose[i, HEADING])
+        obs[i, a + 7] = pose[i, S] / pose[i, LENGTH]
+        preview(
+            table, i, counts[i, LAST], pose[i, DS], pose[i, LENGTH], pose[i, X], pose[i, Y],
+            math.cos(psi), math.sin(psi), pose[i, S], distances, obs, a + 8,
+        )  # fmt: skip
+        for k in range(obs.shape[1]):
+            value = obs[i, k]
+            if value > high[k]:
+                obs[i, k] = high[k]
+            if value < low[k]:
+                obs[i, k] = low[k]
 
 
 #: Rows of :func:`gather_outcomes`' float output after the outcome columns.
@@ -297,30 +309,24 @@ def step_episodes(
     obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
     values, ends,
 ) -> int:  # fmt: skip
-    """Step every episode with ``active[i]``: move, track, frame, judge, observe; then
+    """Step every episode with ``active[i]``: move (and track), frame, judge, observe; then
     :func:`gather_outcomes` of every episode into ``values`` and ``ends``, whose count of episodes
     done it returns. -1, changing nothing (drawing nothing), when an active episode's action is
     not finite.
 
-    Every rule takes the whole arrays and the episode's index ``i`` (no row views: each view
-    costs numba two atomic reference counts, a fifth of the step when the rows were views)."""
+    Each rule runs over the episodes in its own loop (the episode index ``i`` into the whole
+    arrays): numba counts a reference for every array a call passes, which made a quarter of the
+    step when the rules were calls inside one loop over episodes."""
     if not finite_actions(active, actions):
         return -1
-    for i in range(pose.shape[0]):
-        if not active[i]:
-            continue
-        s_old = pose[i, S]
-        move(i, pose, actions, pf)
-        counts[i, STEPS] += 1
-        pose[i, S], pose[i, CROSS], pose[i, HEADING] = track(
-            table, i, counts[i, LAST], pose[i, DS], pose[i, X], pose[i, Y], s_old
-        )
-        clearance = frame_of(
-            i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams,
-            truth, obs, u, cam, pf, pi,
-        )  # fmt: skip
-        judge(i, pose, counts, s_old, clearance, pf, pi, outcome, flags)
-        observe(i, pose, counts, table, distances, low, high, obs)
+    episodes = np.flatnonzero(active)
+    moves(episodes, actions, pf, pose, counts, table)
+    camera_frames(
+        episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
+        streams, truth, obs, outcome, u, cam,
+    )  # fmt: skip
+    judge(episodes, pose, counts, pf, pi, outcome, flags)
+    observe(episodes, pose, counts, table, distances, low, high, obs)
     return gather_outcomes(pose, outcome, flags, values, ends)
 
 
@@ -331,18 +337,19 @@ def reset_frames(
 ):  # fmt: skip
     """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
     clearance and cost, zero rewards, the observation."""
+    camera_frames(
+        episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
+        streams, truth, obs, outcome, u, cam,
+    )  # fmt: skip
     for i in episodes:
-        clearance = frame_of(
-            i, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams,
-            truth, obs, u, cam, pf, pi,
-        )  # fmt: skip
+        clearance = outcome[i, CLEARANCE]
         for k in range(outcome.shape[1]):
             outcome[i, k] = 0.0
         outcome[i, CLEARANCE] = clearance
         outcome[i, COST] = 1.0 if clearance < pf[SAFETY] else 0.0
         for k in range(flags.shape[1]):
             flags[i, k] = False
-        observe(i, pose, counts, table, distances, low, high, obs)
+    observe(episodes, pose, counts, table, distances, low, high, obs)
 
 
 @njit(cache=True)

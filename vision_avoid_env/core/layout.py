@@ -21,6 +21,9 @@ indices (module-level integers, which numba compiles as constants).
    * - ``truth``
      - float64 (N, 4, n_max)
      - per frame: ``Z`` (m), ``ALPHA``, ``BETA`` (rad, true), ``REASON``
+   * - ``u``
+     - float64 (N, 3, n_max)
+     - per frame: the camera's numbers (:mod:`~vision_avoid_env.core.noise`)
    * - ``dropout``
      - int64 (N, n_max, 2)
      - drop-out ``STATE`` (phase or Markov lost), ``LOST`` now
@@ -53,9 +56,12 @@ Parameters of the configuration travel as two small vectors, ``pf`` (float64, :d
 ``pi`` (int64, :data:`N_PI`), built once by :func:`vision_avoid_env.core.batch.parameters`.
 """
 
-# pose: robot (Eq. 3), path tracking, time, goal, path size, slot clock
-X, Y, PSI, V, R, T, S, CROSS, HEADING, TIME_LIMIT, GOAL_X, GOAL_Y, LENGTH, DS, NOW = range(15)
-N_POSE = 15
+# pose: robot (Eq. 3), path tracking, time, goal, path size, slot clock, the abscissa before
+# the step (for its progress reward)
+X, Y, PSI, V, R, T, S, CROSS, HEADING, TIME_LIMIT, GOAL_X, GOAL_Y, LENGTH, DS, NOW, S_OLD = range(
+    16
+)
+N_POSE = 16
 # counts
 STEPS, N_OBSTACLES, LAST, ROW, N_BOUND = range(5)
 N_COUNTS = 5

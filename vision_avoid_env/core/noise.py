@@ -136,10 +136,11 @@ def noise_factors_into(u, model: int, scale: float, shift: float) -> None:
 
 
 @njit(cache=True, inline="always")
-def frame_uniforms(stream, n: int, model: int, scale: float, shift: float, u) -> None:
-    """One frame's ``3 n`` numbers from the camera ``stream`` into ``u[:, :n]`` (``u`` (3, n_max)):
-    rows 0 and 1 the noise factors of ``alpha`` and ``beta``, row 2 the drop-out uniforms."""
+def frame_uniforms(stream, n: int, model: int, scale: float, shift: float, u, i: int) -> None:
+    """One frame's ``3 n`` numbers from the camera ``stream`` into ``u[i, :, :n]`` (``u``
+    (N, 3, n_max)): rows 0 and 1 the noise factors of ``alpha`` and ``beta``, row 2 the drop-out
+    uniforms."""
     for row in range(3):
         for j in range(n):
             v = next_double(stream)
-            u[row, j] = noise_factor(v, model, scale, shift) if row < 2 else v
+            u[i, row, j] = noise_factor(v, model, scale, shift) if row < 2 else v

@@ -25,41 +25,47 @@ from .layout import BOUND_AT, LAST_SEEN, REASON, VISIBLE
 TIME_SLACK = 1e-9
 
 
-@njit(cache=True, inline="always")
-def update_slots(i, truth, n, now, release_after, slot_obstacle, obstacle_slot, times, n_bound):
-    """Advance episode ``i``'s slots one frame at clock ``now`` given the frame's reasons
-    (detected: ``VISIBLE``); returns the new number of bound slots."""
+@njit(cache=True)
+def update_slots(
+    episodes, truth, n, now, release_after, slot_obstacle, obstacle_slot, times, n_bound
+):
+    """Advance the slots of each episode ``i`` of ``episodes`` one frame at its clock ``now[i]``
+    given the frame's reasons of its ``n[i]`` obstacles (detected: ``VISIBLE``); ``n_bound[i]``
+    counts its bound slots."""
     n_slots = slot_obstacle.shape[1]
-    for slot in range(n_slots):
-        obstacle = slot_obstacle[i, slot]
-        if obstacle < 0:
-            continue
-        if truth[i, REASON, obstacle] == VISIBLE:
-            times[i, slot, LAST_SEEN] = now
-        elif now - times[i, slot, LAST_SEEN] > release_after:
-            slot_obstacle[i, slot] = -1
-            obstacle_slot[i, obstacle] = -1
-            n_bound -= 1
-    for obstacle in range(n):
-        if n_bound == n_slots:
-            break  # no free slot: the remaining obstacles stay untracked
-        if truth[i, REASON, obstacle] == VISIBLE and obstacle_slot[i, obstacle] < 0:
-            slot = 0
-            while slot_obstacle[i, slot] >= 0:  # the lowest free slot
-                slot += 1
-            slot_obstacle[i, slot] = obstacle
-            obstacle_slot[i, obstacle] = slot
-            times[i, slot, LAST_SEEN] = times[i, slot, BOUND_AT] = now
-            n_bound += 1
-    return n_bound
+    for i in episodes:
+        bound = n_bound[i]
+        for slot in range(n_slots):
+            obstacle = slot_obstacle[i, slot]
+            if obstacle < 0:
+                continue
+            if truth[i, REASON, obstacle] == VISIBLE:
+                times[i, slot, LAST_SEEN] = now[i]
+            elif now[i] - times[i, slot, LAST_SEEN] > release_after:
+                slot_obstacle[i, slot] = -1
+                obstacle_slot[i, obstacle] = -1
+                bound -= 1
+        for obstacle in range(n[i]):
+            if bound == n_slots:
+                break  # no free slot: the remaining obstacles stay untracked
+            if truth[i, REASON, obstacle] == VISIBLE and obstacle_slot[i, obstacle] < 0:
+                slot = 0
+                while slot_obstacle[i, slot] >= 0:  # the lowest free slot
+                    slot += 1
+                slot_obstacle[i, slot] = obstacle
+                obstacle_slot[i, obstacle] = slot
+                times[i, slot, LAST_SEEN] = times[i, slot, BOUND_AT] = now[i]
+                bound += 1
+        n_bound[i] = bound
 
 
 @njit(cache=True, inline="always")
-def slot_times(i, slot_obstacle, times, slot, now, cap):
-    """``(time_since_seen, track_age)`` of one of episode ``i``'s slots (s)."""
-    if slot_obstacle[i, slot] < 0:
+def slot_times(obstacle, last_seen, bound_at, now, cap):
+    """``(time_since_seen, track_age)`` of a slot bound to ``obstacle`` (-1: free) since
+    ``bound_at``, its obstacle last detected at ``last_seen`` (s, slot clock)."""
+    if obstacle < 0:
         return cap, 0.0
-    since = now - times[i, slot, LAST_SEEN]
+    since = now - last_seen
     if since > cap:
         since = cap
-    return since, now - times[i, slot, BOUND_AT]
+    return since, now - bound_at
