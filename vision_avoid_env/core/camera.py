@@ -60,7 +60,7 @@ def eq14(zx: float, zy: float, psi: float, radius: float, z: float, geometry: in
     return alpha + alpha, beta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def true_frames(episodes, pose, n, obstacles, geometry, truth):
     """Range and noise-free Eq. (14) angles of the first ``n[i]`` obstacles of each episode ``i``
     of ``episodes`` into ``truth[i]``."""
@@ -73,7 +73,7 @@ def true_frames(episodes, pose, n, obstacles, geometry, truth):
             truth[i, Z, j], truth[i, ALPHA, j], truth[i, BETA, j] = z, alpha, beta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def visibilities(episodes, pose, n, obstacles, sensor_range, half_fov, occlusion, truth) -> None:
     """Reason code of each of the first ``n[i]`` obstacles of each episode ``i`` of ``episodes``
     (range, field of view, occlusion) into ``truth[i, REASON]``, from the ranges and bearings

@@ -40,7 +40,7 @@ def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
         state[j, LOST] = 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance_dropouts(
     episodes, kind, n, state, u, row, frames_per_period, lost_frames, p_loss, p_recover, p_lose
 ):

@@ -105,7 +105,7 @@ from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def moves(episodes, actions, pf, pose, counts, table) -> None:
     """Each episode ``i`` of ``episodes``: its action ``(speed, turn)`` (clipped to [-1, 1])
     mapped onto ``(v, r)``, Eq. (3) integrated over ``dt``, its path tracked (``S_OLD`` keeps the
@@ -134,7 +134,7 @@ def start_block(i, streams, n) -> None:
     advance(streams[i, GEN], 3 * n * FRAMES_PER_DRAW)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def frame_numbers(episodes, n, counts, streams, cam, u, pf, pi) -> None:
     """The next frame's numbers of each episode ``i`` of ``episodes`` from its camera stream into
     ``u[i]`` (``cam`` scratch for the stream's words), the block started again when spent."""
@@ -150,7 +150,7 @@ def frame_numbers(episodes, n, counts, streams, cam, u, pf, pi) -> None:
             streams[i, CAM, k] = cam[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs) -> None:
     """Each episode's ``[s, alpha, beta, time_since_seen, track_age]`` per slot into ``obs[i]``:
     a slot whose obstacle is detected reports its angles, measured with the frame's noise
@@ -172,7 +172,7 @@ def camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs) -> N
                 obs[i, 5 * slot] = obs[i, 5 * slot + 1] = obs[i, 5 * slot + 2] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def camera_frames(
     episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
     streams, truth, obs, outcome, u, cam,
@@ -206,7 +206,7 @@ def camera_frames(
     camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def judge(episodes, pose, counts, pf, pi, outcome, flags) -> None:
     """Reward terms, termination (collision, success) and truncation (time, corridor) of each
     episode's step (its clearance in ``outcome[i, CLEARANCE]``).
@@ -244,7 +244,7 @@ def judge(episodes, pose, counts, pf, pi, outcome, flags) -> None:
         ) or (pi[MAX_STEPS] > 0 and steps >= pi[MAX_STEPS])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def observe(episodes, pose, counts, table, distances, low, high, obs) -> None:
     """Each episode's observation after the camera rows (already in ``obs[i]``): ego, path
     part, then every entry clipped to the space's bounds (float32)."""

@@ -25,7 +25,7 @@ from .layout import BOUND_AT, LAST_SEEN, REASON, VISIBLE
 TIME_SLACK = 1e-9
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def update_slots(
     episodes, truth, n, now, release_after, slot_obstacle, obstacle_slot, times, n_bound
 ):
