@@ -343,7 +343,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         resetting = np.flatnonzero(self._autoreset) if next_step and self._n_ended else ()
         values, ends = self._results()
         if len(resetting):  # they reset instead of stepping (their action is ignored)
-            sim.step(a, values, ends, ~self._autoreset)
+            sim.step(a, values, ends, np.flatnonzero(~self._autoreset))
             self._start(resetting, {})  # reward 0, not ended, the reset's info
             n_done = sim.gather(values, ends)
         else:

@@ -128,7 +128,7 @@ class EpisodeBatch:
         self.n_max = 0
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
         self.paths: list[Path | None] = [None] * n
-        self.everyone = np.ones(n, dtype=bool)
+        self.everyone = np.arange(n, dtype=np.int64)
 
     def _obstacle_arrays(self, n_max: int) -> None:
         """Grow the per-obstacle arrays to ``n_max`` obstacles (keeping their content)."""
@@ -273,14 +273,14 @@ class EpisodeBatch:
         """Take the first camera frame of the just loaded ``episodes`` (int array)."""
         reset_frames(episodes, *self._kernel_arrays())
 
-    def step(self, actions: np.ndarray, values: np.ndarray, ends: np.ndarray, active=None) -> int:
-        """Step the ``active`` episodes (all by default) with ``actions`` (float64, (N, 2)); the
-        results of every episode go into ``values`` (11, N) and ``ends`` (bool, (5, N)) as
+    def step(self, actions: np.ndarray, values: np.ndarray, ends: np.ndarray, episodes=None) -> int:
+        """Step ``episodes`` (int64 indices; all by default) with ``actions`` (float64, (N, 2));
+        the results of every episode go into ``values`` (11, N) and ``ends`` (bool, (5, N)) as
         :func:`~vision_avoid_env.core.episode.gather_outcomes` writes them. Returns how many are
         done."""
         done = step_episodes(
-            self.everyone if active is None else active, actions, *self._kernel_arrays(), values,
-            ends,
+            self.everyone if episodes is None else episodes, actions, *self._kernel_arrays(),
+            values, ends,
         )  # fmt: skip
         if done < 0:
             raise ValueError("actions must be finite")

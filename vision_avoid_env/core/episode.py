@@ -295,31 +295,30 @@ def gather_outcomes(pose, outcome, flags, values, ends) -> int:
 
 
 @njit(cache=True)
-def finite_actions(active, actions) -> bool:
-    """Whether every active episode's action is finite (the others' are ignored)."""
-    for i in range(actions.shape[0]):
-        if active[i] and not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1])):
+def finite_actions(episodes, actions) -> bool:
+    """Whether the action of every episode of ``episodes`` is finite (the others' are ignored)."""
+    for i in episodes:
+        if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1])):
             return False
     return True
 
 
 @njit(cache=True)
 def step_episodes(
-    active, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
+    episodes, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
     obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
     values, ends,
 ) -> int:  # fmt: skip
-    """Step every episode with ``active[i]``: move (and track), frame, judge, observe; then
+    """Step every episode of ``episodes`` (int64): move (and track), frame, judge, observe; then
     :func:`gather_outcomes` of every episode into ``values`` and ``ends``, whose count of episodes
-    done it returns. -1, changing nothing (drawing nothing), when an active episode's action is
+    done it returns. -1, changing nothing (drawing nothing), when an action of ``episodes`` is
     not finite.
 
     Each rule runs over the episodes in its own loop (the episode index ``i`` into the whole
     arrays): numba counts a reference for every array a call passes, which made a quarter of the
     step when the rules were calls inside one loop over episodes."""
-    if not finite_actions(active, actions):
+    if not finite_actions(episodes, actions):
         return -1
-    episodes = np.flatnonzero(active)
     moves(episodes, actions, pf, pose, counts, table)
     camera_frames(
         episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
