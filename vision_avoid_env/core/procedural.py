@@ -237,34 +237,13 @@ def draw_scenario(stream, gp, max_attempts, max_points):
     empty, none = np.zeros((6, 0)), np.zeros(0)
     for _ in range(max_attempts):
         outcome, radii, oversize, r_d, s_obs, table, step, kappa = draw_attempt(stream, gp)
-        if outcome == CUSP:
-            return (
-                SCENARIO_CUSP,
-                empty,
-                none,
-                none,
-                step,
-                np.zeros((0, 2)),
-                radii,
-                oversize,
-                refused,
-                0.0,
+        points += table.shape[1]  # (a cusp's table is empty)
+        if outcome == CUSP or points > max_points:
+            code, longest = (
+                (SCENARIO_CUSP, 0.0) if outcome == CUSP else (TOO_LONG, table.shape[1] * step)
             )
-        points += table.shape[1]
-        if points > max_points:
-            longest = table.shape[1] * step
-            return (
-                TOO_LONG,
-                empty,
-                none,
-                none,
-                step,
-                np.zeros((0, 2)),
-                radii,
-                oversize,
-                refused,
-                longest,
-            )
+            none2 = np.zeros((0, 2))
+            return code, empty, none, none, step, none2, radii, oversize, refused, longest
         if outcome == CURVED:
             refused[REFUSED_CURVED] += 1
             continue
