@@ -17,15 +17,24 @@ import numpy as np
 from ..config import EnvConfig
 from ..dropout import dropout_from_config
 from ..paths import Path
-from ..scenarios import episode_start
+from ..scenarios import draw_procedurals, episode_start
 from . import layout as L
-from .episode import PROJECTION_WINDOW, reset_frames, start_episode, step_episodes
+from .episode import (
+    PROJECTION_WINDOW,
+    gather_outcomes,
+    reset_frames,
+    start_episode,
+    start_episodes,
+    step_episodes,
+)
 from .noise import noise_parameters
 from .pcg64 import N_STREAM, restore, stream_of
 from .slots import TIME_SLACK
 from .tracking import DISTINCT
 from .unicycle import wrap_angle
 
+#: Episodes drawn and loaded per pair of kernel calls at a procedural reset.
+START_CHUNK = 16
 #: Bound of the odometry position in the observation (m).
 WORLD_BOUND = 1.0e4
 
@@ -114,11 +123,12 @@ class EpisodeBatch:
         self.flags = np.zeros((n, 4), dtype=bool)
         self.table = np.zeros((n, 2, 3))
         self.streams = np.zeros((n, 2, N_STREAM), dtype=np.uint64)
+        self.cam = np.zeros(N_STREAM, dtype=np.uint64)  # a camera stream's words (scratch)
         self._arrays = None
         self.n_max = 0
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
         self.paths: list[Path | None] = [None] * n
-        self.everyone = np.ones(n, dtype=bool)
+        self.everyone = np.arange(n, dtype=np.int64)
 
     def _obstacle_arrays(self, n_max: int) -> None:
         """Grow the per-obstacle arrays to ``n_max`` obstacles (keeping their content)."""
@@ -138,7 +148,7 @@ class EpisodeBatch:
         self.dropout_state = grown("dropout_state", (n, n_max, 2), 0, np.int64, 1)
         self.obstacle_slot = grown("obstacle_slot", (n, n_max), -1, np.int64, 1)
         self.truth = grown("truth", (n, 4, n_max), 0.0, float, 2)
-        self.u = np.zeros((3, n_max))  # a frame's random numbers (scratch)
+        self.u = np.zeros((n, 3, n_max))  # each episode's numbers of a frame (scratch)
         self.n_max = n_max
         self._arrays = None
 
@@ -167,12 +177,55 @@ class EpisodeBatch:
         their scenarios. Each is that of ``options`` (``scenario``, ``start_pose``), else the
         config's: the paper's, or a procedural one drawn from the episode's stream
         (:func:`~vision_avoid_env.scenarios.episode_start`)."""
-        scenarios = []
-        for i in episodes.tolist():
-            scenario, start = episode_start(options, self.config, self.stream(i))
-            self.load(i, scenario, start)
-            scenarios.append(scenario)
+        if options or self.config.scenario.kind == "paper":
+            scenarios = []
+            for i in episodes.tolist():
+                scenario, start = episode_start(options, self.config, self.stream(i))
+                self.load(i, scenario, start)
+                scenarios.append(scenario)
+        else:
+            scenarios = self._start_procedural(episodes)
         self.first_frames(episodes)
+        return scenarios
+
+    def _start_procedural(self, episodes: np.ndarray) -> list:
+        """Draw and load procedural scenarios into ``episodes``, from the path start: two kernel
+        calls (the draws, then the loads) per :data:`START_CHUNK` episodes, so that the kernels'
+        concatenated samples stay small."""
+        cfg = self.config
+        scenarios = []
+        for first in range(0, episodes.size, START_CHUNK):
+            chunk = episodes[first : first + START_CHUNK]
+            drawn, arrays = draw_procedurals(
+                self.streams, chunk, cfg.scenario, cfg.task, cfg.robot.radius
+            )
+            self._obstacle_arrays(max(len(scenario.radii) for scenario in drawn))
+            self._table_width(max(scenario.path.x.size for scenario in drawn))
+            for i, scenario in zip(chunk.tolist(), drawn, strict=True):
+                self.paths[i] = scenario.path
+            if (
+                start_episodes(
+                    chunk,
+                    *arrays,
+                    cfg.task.time_limit_factor,
+                    cfg.robot.nominal_speed,
+                    self.pf,
+                    self.pi,
+                    self.pose,
+                    self.counts,
+                    self.table,
+                    self.obstacles,
+                    self.dropout_state,
+                    self.obstacle_slot,
+                    self.slot_obstacle,
+                    self.slot_times,
+                    self.truth,
+                    self.streams,
+                )  # fmt: skip
+                >= 0
+            ):
+                raise ValueError(DISTINCT)
+            scenarios += drawn
         return scenarios
 
     def load(self, i: int, scenario, start_pose=None) -> None:
@@ -213,19 +266,30 @@ class EpisodeBatch:
             self.pf, self.pi, self.distances, self.low, self.high, self.pose, self.counts,
             self.obstacles, self.dropout_state, self.obstacle_slot, self.slot_obstacle,
             self.slot_times, self.table, self.streams, self.truth, self.obs, self.outcome,
-            self.flags, self.u,
+            self.flags, self.u, self.cam,
         )  # fmt: skip
 
     def first_frames(self, episodes: np.ndarray) -> None:
         """Take the first camera frame of the just loaded ``episodes`` (int array)."""
         reset_frames(episodes, *self._kernel_arrays())
 
-    def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
-        """Step the ``active`` episodes (all by default) with ``actions`` (float64, (N, 2))."""
-        if not step_episodes(
-            self.everyone if active is None else active, actions, *self._kernel_arrays()
-        ):
+    def step(self, actions: np.ndarray, values: np.ndarray, ends: np.ndarray, episodes=None) -> int:
+        """Step ``episodes`` (int64 indices; all by default) with ``actions`` (float64, (N, 2));
+        the results of every episode go into ``values`` (11, N) and ``ends`` (bool, (5, N)) as
+        :func:`~vision_avoid_env.core.episode.gather_outcomes` writes them. Returns how many are
+        done."""
+        done = step_episodes(
+            self.everyone if episodes is None else episodes, actions, *self._kernel_arrays(),
+            values, ends,
+        )  # fmt: skip
+        if done < 0:
             raise ValueError("actions must be finite")
+        return done
+
+    def gather(self, values: np.ndarray, ends: np.ndarray) -> int:
+        """The results of every episode's last step or reset into ``values`` and ``ends`` (as
+        :meth:`step`); returns how many are done."""
+        return gather_outcomes(self.pose, self.outcome, self.flags, values, ends)
 
     # ------------------------------------------------------------------ reading
     @property

@@ -1,23 +1,27 @@
-"""One step of N episodes: the loop over episodes outside, the rules in order inside.
+"""One step of N episodes: the rules in order, each a loop over the episodes.
 
-:func:`step_episodes` moves each robot (Eq. 3), tracks its path, takes the camera frame
-(:func:`camera_frame`: Eq. 14, visibility, drop-outs Eq. 33, track slots), judges the step
-(:func:`judge`: reward terms, termination, truncation) and writes the observation
-(:func:`observe`). :func:`reset_frames` takes the first frame of episodes that were just loaded.
-Arrays are those of :mod:`~vision_avoid_env.core.layout`, written in place.
+:func:`step_episodes` moves each robot (Eq. 3) and tracks its path (:func:`moves`), takes the
+camera frame (:func:`camera_frames`: its numbers, Eq. 14, visibility, drop-outs Eq. 33, track
+slots, the camera rows, the clearance), judges the step (:func:`judge`: reward terms,
+termination, truncation) and writes the observation (:func:`observe`). :func:`reset_frames`
+takes the first frame of episodes that were just loaded. Arrays are those of
+:mod:`~vision_avoid_env.core.layout`, written in place; each rule reads one episode at a time,
+``a[i, ...]`` for the episode ``i`` of its loop.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-from .camera import measure, true_frame, visibility
-from .dropout import advance_dropout, initial_dropout
+from .camera import measure, true_frames, visibilities
+from .dropout import advance_dropouts, initial_dropout
 from .layout import (
     ALPHA,
     BETA,
+    BOUND_AT,
     CAM,
     CLEARANCE,
     COLLISION,
@@ -40,6 +44,7 @@ from .layout import (
     HALF_FOV,
     HEADING,
     LAST,
+    LAST_SEEN,
     LENGTH,
     LOSS_FRACTION,
     LOST,
@@ -68,6 +73,7 @@ from .layout import (
     REWARD,
     ROBOT_RADIUS,
     ROW,
+    S_OLD,
     SAFETY,
     SENSOR_RANGE,
     STEPS,
@@ -99,71 +105,111 @@ from .tracking import preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
-@njit(cache=True)
-def move(pose, speed, turn, pf) -> None:
-    """Map the action ``(speed, turn)`` (clipped to [-1, 1]) onto ``(v, r)`` and integrate
-    Eq. (3) over ``dt``."""
-    a0 = min(max(speed, -1.0), 1.0)
-    a1 = min(max(turn, -1.0), 1.0)
-    pose[V] = v = pf[V_MID] + a0 * pf[V_HALF]
-    pose[R] = r = a1 * pf[R_MAX]
-    x, y, psi = arc_step(pose[X], pose[Y], pose[PSI], v, r, pf[DT])
-    pose[X], pose[Y], pose[PSI] = x, y, wrap_angle(psi)
-    pose[T] += pf[DT]
+@njit(cache=True, inline="always")
+def moves(episodes, actions, pf, pose, counts, table) -> None:
+    """Each episode ``i`` of ``episodes``: its action ``(speed, turn)`` (clipped to [-1, 1])
+    mapped onto ``(v, r)``, Eq. (3) integrated over ``dt``, its path tracked (``S_OLD`` keeps the
+    abscissa before the step)."""
+    for i in episodes:
+        a0 = min(max(actions[i, 0], -1.0), 1.0)
+        a1 = min(max(actions[i, 1], -1.0), 1.0)
+        pose[i, V] = v = pf[V_MID] + a0 * pf[V_HALF]
+        pose[i, R] = r = a1 * pf[R_MAX]
+        x, y, psi = arc_step(pose[i, X], pose[i, Y], pose[i, PSI], v, r, pf[DT])
+        pose[i, X], pose[i, Y], pose[i, PSI] = x, y, wrap_angle(psi)
+        pose[i, T] += pf[DT]
+        counts[i, STEPS] += 1
+        pose[i, S_OLD] = s_old = pose[i, S]
+        pose[i, S], pose[i, CROSS], pose[i, HEADING] = track(
+            table, i, counts[i, LAST], pose[i, DS], x, y, s_old
+        )
 
 
 @njit(cache=True)
-def camera_frame(
-    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth, rows
-):
-    """One camera frame of one episode: truth, visibility, drop-outs, slots, the per-slot rows.
+def start_block(i, streams, n) -> None:
+    """Start episode ``i``'s next block of camera numbers: the camera stream continues from the
+    generator, which skips the block's ``3 n K`` draws (:mod:`vision_avoid_env.core`)."""
+    for k in range(streams.shape[2]):
+        streams[i, CAM, k] = streams[i, GEN, k]
+    advance(streams[i, GEN], 3 * n * FRAMES_PER_DRAW)
 
-    ``u`` is the frame's (3, n_max) random numbers: noise factors of alpha and beta, drop-out
-    uniforms. ``rows`` receives ``[s, alpha, beta, time_since_seen, track_age]`` per slot.
-    """
-    n = counts[N_OBSTACLES]
-    x, y = pose[X], pose[Y]
-    true_frame(x, y, pose[PSI], obstacles, n, pi[GEOMETRY], truth)
-    visibility(x, y, obstacles, n, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
-    advance_dropout(
-        pi[DROPOUT_KIND], dropout, u, 2, n, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
+
+@njit(cache=True, inline="always")
+def frame_numbers(episodes, n, counts, streams, cam, u, pf, pi) -> None:
+    """The next frame's numbers of each episode ``i`` of ``episodes`` from its camera stream into
+    ``u[i]`` (``cam`` scratch for the stream's words), the block started again when spent."""
+    for i in episodes:
+        if counts[i, ROW] == FRAMES_PER_DRAW:
+            start_block(i, streams, n[i])
+            counts[i, ROW] = 0
+        counts[i, ROW] += 1
+        for k in range(cam.shape[0]):  # (drawn from a scratch copy: no view of the batch's row)
+            cam[k] = streams[i, CAM, k]
+        frame_uniforms(cam, n[i], pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u, i)
+        for k in range(cam.shape[0]):
+            streams[i, CAM, k] = cam[k]
+
+
+@njit(cache=True, inline="always")
+def camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs) -> None:
+    """Each episode's ``[s, alpha, beta, time_since_seen, track_age]`` per slot into ``obs[i]``:
+    a slot whose obstacle is detected reports its angles, measured with the frame's noise
+    factors ``u[i, 0:2]`` when the camera is noisy."""
+    cap = pf[TIME_CAP]
+    for i in episodes:
+        for slot in range(slot_obstacle.shape[1]):
+            obstacle = slot_obstacle[i, slot]
+            since, age = slot_times(
+                obstacle, times[i, slot, LAST_SEEN], times[i, slot, BOUND_AT], now[i], cap
+            )
+            obs[i, 5 * slot + 3], obs[i, 5 * slot + 4] = since, age
+            if obstacle >= 0 and truth[i, REASON, obstacle] == VISIBLE:
+                alpha, beta = truth[i, ALPHA, obstacle], truth[i, BETA, obstacle]
+                if pi[NOISE]:
+                    alpha, beta = measure(alpha, beta, u[i, 0, obstacle], u[i, 1, obstacle])
+                obs[i, 5 * slot], obs[i, 5 * slot + 1], obs[i, 5 * slot + 2] = 1.0, alpha, beta
+            else:
+                obs[i, 5 * slot] = obs[i, 5 * slot + 1] = obs[i, 5 * slot + 2] = 0.0
+
+
+@njit(cache=True, inline="always")
+def camera_frames(
+    episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
+    streams, truth, obs, outcome, u, cam,
+):  # fmt: skip
+    """One camera frame of each episode of ``episodes``: its numbers, truth, visibility,
+    drop-outs (naturally visible but lost: ``DROPPED``), slots, the per-slot rows of ``obs`` and
+    the clearance (``outcome[i, CLEARANCE]``: distance from the robot centre to the nearest
+    obstacle surface, m, inf without any)."""
+    n, now = counts[:, N_OBSTACLES], pose[:, NOW]
+    frame_numbers(episodes, n, counts, streams, cam, u, pf, pi)
+    true_frames(episodes, pose, n, obstacles, pi[GEOMETRY], truth)
+    visibilities(episodes, pose, n, obstacles, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
+    advance_dropouts(
+        episodes, pi[DROPOUT_KIND], n, dropout, u, 2, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],
         pf[P_LOSS], pf[P_RECOVER], pf[P_LOSE],
     )  # fmt: skip
-    for j in range(n):
-        if truth[REASON, j] == VISIBLE and dropout[j, LOST]:
-            truth[REASON, j] = DROPPED
-    pose[NOW] += pf[DT]
-    now, cap = pose[NOW], pf[TIME_CAP]
-    counts[N_BOUND] = update_slots(
-        truth, n, now, pf[RELEASE_AFTER], slot_obstacle, obstacle_slot, times, counts[N_BOUND]
-    )
-    for slot in range(slot_obstacle.shape[0]):
-        obstacle = slot_obstacle[slot]
-        since, age = slot_times(slot_obstacle, times, slot, now, cap)
-        rows[5 * slot + 3], rows[5 * slot + 4] = since, age
-        if obstacle >= 0 and truth[REASON, obstacle] == VISIBLE:
-            alpha, beta = truth[ALPHA, obstacle], truth[BETA, obstacle]
-            if pi[NOISE]:
-                alpha, beta = measure(alpha, beta, u[0, obstacle], u[1, obstacle])
-            rows[5 * slot], rows[5 * slot + 1], rows[5 * slot + 2] = 1.0, alpha, beta
-        else:
-            rows[5 * slot] = rows[5 * slot + 1] = rows[5 * slot + 2] = 0.0
+    for i in episodes:
+        clearance = math.inf
+        for j in range(n[i]):
+            if truth[i, REASON, j] == VISIBLE and dropout[i, j, LOST]:
+                truth[i, REASON, j] = DROPPED
+            gap = truth[i, Z, j] - obstacles[i, j, RADIUS]
+            if gap < clearance:
+                clearance = gap
+        outcome[i, CLEARANCE] = clearance
+        now[i] += pf[DT]
+    update_slots(
+        episodes, truth, n, now, pf[RELEASE_AFTER], slot_obstacle, obstacle_slot, times,
+        counts[:, N_BOUND],
+    )  # fmt: skip
+    camera_rows(episodes, truth, slot_obstacle, times, u, now, pf, pi, obs)
 
 
-@njit(cache=True)
-def clearance_of(obstacles, truth, n) -> float:
-    """Distance from the robot centre to the nearest obstacle surface (m), inf without any."""
-    clearance = math.inf
-    for j in range(n):
-        gap = truth[Z, j] - obstacles[j, RADIUS]
-        if gap < clearance:
-            clearance = gap
-    return clearance
-
-
-@njit(cache=True)
-def judge(pose, steps, s_old, clearance, pf, pi, outcome, flags) -> None:
-    """Reward terms, termination (collision, success) and truncation (time, corridor) of a step.
+@njit(cache=True, inline="always")
+def judge(episodes, pose, counts, pf, pi, outcome, flags) -> None:
+    """Reward terms, termination (collision, success) and truncation (time, corridor) of each
+    episode's step (its clearance in ``outcome[i, CLEARANCE]``).
 
     Collision when the robot disc touches an obstacle (``clearance < radius``); cost 1 inside a
     danger zone ``L_i + d`` (``clearance < d``); success within the goal tolerance without a
@@ -173,128 +219,52 @@ def judge(pose, steps, s_old, clearance, pf, pi, outcome, flags) -> None:
     ``TimeLimit``, terminated or not).
     """
     dt = pf[DT]
-    collision = clearance < pf[ROBOT_RADIUS]
-    cost = 1.0 if clearance < pf[SAFETY] else 0.0
-    gx, gy = pose[GOAL_X] - pose[X], pose[GOAL_Y] - pose[Y]
-    success = not collision and gx * gx + gy * gy <= pf[GOAL_TOL2]
-    progress = pf[W_PROGRESS] * (pose[S] - s_old)
-    cross_track = -pf[W_CROSS_TRACK] * abs(pose[CROSS]) * dt
-    danger = -pf[W_DANGER] * cost * dt
-    hit = -pf[W_COLLISION] if collision else 0.0
-    goal = pf[W_SUCCESS] if success else 0.0
-    outcome[R_PROGRESS], outcome[R_CROSS_TRACK], outcome[R_DANGER] = progress, cross_track, danger
-    outcome[R_COLLISION], outcome[R_SUCCESS] = hit, goal
-    outcome[REWARD] = progress + cross_track + danger + hit + goal
-    outcome[CLEARANCE], outcome[COST] = clearance, cost
-    terminated = collision or success
-    flags[TERMINATED], flags[SUCCESS], flags[COLLISION] = terminated, success, collision
-    flags[TRUNCATED] = (
-        not terminated and (pose[T] >= pose[TIME_LIMIT] - 1e-9 or abs(pose[CROSS]) > pf[CORRIDOR])
-    ) or (pi[MAX_STEPS] > 0 and steps >= pi[MAX_STEPS])
-
-
-@njit(cache=True)
-def observe(pose, counts, table, distances, low, high, obs) -> None:
-    """The observation after the camera rows (already in ``obs``): ego, path part, then every
-    entry clipped to the space's bounds (float32)."""
-    a = obs.shape[0] - 8 - 2 * distances.shape[0]  # where the ego part starts
-    psi = pose[PSI]
-    obs[a], obs[a + 1], obs[a + 2], obs[a + 3], obs[a + 4] = pose[X], pose[Y], psi, pose[V], pose[R]
-    obs[a + 5] = pose[CROSS]
-    obs[a + 6] = wrap_angle(psi - pose[HEADING])
-    obs[a + 7] = pose[S] / pose[LENGTH]
-    preview(
-        table, counts[LAST], pose[DS], pose[LENGTH], pose[X], pose[Y],
-        math.cos(psi), math.sin(psi), pose[S], distances, obs, a + 8,
-    )  # fmt: skip
-    for k in range(obs.shape[0]):
-        value = obs[k]
-        if value > high[k]:
-            obs[k] = high[k]
-        if value < low[k]:
-            obs[k] = low[k]
-
-
-@njit(cache=True)
-def start_block(streams, n) -> None:
-    """Start an episode's next block of camera numbers: the camera stream continues from the
-    generator, which skips the block's ``3 n K`` draws (:mod:`vision_avoid_env.core`)."""
-    streams[CAM, :] = streams[GEN, :]
-    advance(streams[GEN], 3 * n * FRAMES_PER_DRAW)
-
-
-@njit(cache=True)
-def frame_of(
-    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, streams, truth, obs,
-    u, pf, pi,
-):  # fmt: skip
-    """One episode's camera frame (the arguments are its rows) with the next numbers of its
-    camera stream (``u`` (3, n_max) scratch); returns the clearance (m)."""
-    n = counts[N_OBSTACLES]
-    if counts[ROW] == FRAMES_PER_DRAW:
-        start_block(streams, n)
-        counts[ROW] = 0
-    counts[ROW] += 1
-    frame_uniforms(streams[CAM], n, pi[NOISE], pf[NOISE_SCALE], pf[NOISE_SHIFT], u)
-    camera_frame(
-        pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, u, pf, pi, truth,
-        obs,
-    )  # fmt: skip
-    return clearance_of(obstacles, truth, n)
-
-
-@njit(cache=True)
-def finite_actions(active, actions) -> bool:
-    """Whether every active episode's action is finite (the others' are ignored)."""
-    for i in range(actions.shape[0]):
-        if active[i] and not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1])):
-            return False
-    return True
-
-
-@njit(cache=True)
-def step_episodes(
-    active, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
-) -> bool:  # fmt: skip
-    """Step every episode with ``active[i]``: move, track, frame, judge, observe. False, changing
-    nothing (drawing nothing), when an active episode's action is not finite."""
-    if not finite_actions(active, actions):
-        return False
-    for i in range(pose.shape[0]):
-        if not active[i]:
-            continue
-        p, c, tb, ob = pose[i], counts[i], table[i], obs[i]  # (each row taken once: a row
-        s_old = p[S]  # view costs two atomic reference counts)
-        move(p, actions[i, 0], actions[i, 1], pf)
-        c[STEPS] += 1
-        p[S], p[CROSS], p[HEADING] = track(tb, c[LAST], p[DS], p[X], p[Y], s_old)
-        clearance = frame_of(
-            p, c, obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i], times[i],
-            streams[i], truth[i], ob, u, pf, pi,
-        )  # fmt: skip
-        judge(p, c[STEPS], s_old, clearance, pf, pi, outcome[i], flags[i])
-        observe(p, c, tb, distances, low, high, ob)
-    return True
-
-
-@njit(cache=True)
-def reset_frames(
-    episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u,
-):  # fmt: skip
-    """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
-    clearance and cost, zero rewards, the observation."""
     for i in episodes:
-        clearance = frame_of(
-            pose[i], counts[i], obstacles[i], dropout[i], obstacle_slot[i], slot_obstacle[i],
-            times[i], streams[i], truth[i], obs[i], u, pf, pi,
+        clearance = outcome[i, CLEARANCE]
+        collision = clearance < pf[ROBOT_RADIUS]
+        cost = 1.0 if clearance < pf[SAFETY] else 0.0
+        gx, gy = pose[i, GOAL_X] - pose[i, X], pose[i, GOAL_Y] - pose[i, Y]
+        success = not collision and gx * gx + gy * gy <= pf[GOAL_TOL2]
+        progress = pf[W_PROGRESS] * (pose[i, S] - pose[i, S_OLD])
+        cross_track = -pf[W_CROSS_TRACK] * abs(pose[i, CROSS]) * dt
+        danger = -pf[W_DANGER] * cost * dt
+        hit = -pf[W_COLLISION] if collision else 0.0
+        goal = pf[W_SUCCESS] if success else 0.0
+        outcome[i, R_PROGRESS], outcome[i, R_CROSS_TRACK] = progress, cross_track
+        outcome[i, R_DANGER], outcome[i, R_COLLISION], outcome[i, R_SUCCESS] = danger, hit, goal
+        outcome[i, REWARD] = progress + cross_track + danger + hit + goal
+        outcome[i, COST] = cost
+        terminated = collision or success
+        flags[i, TERMINATED], flags[i, SUCCESS] = terminated, success
+        flags[i, COLLISION] = collision
+        steps = counts[i, STEPS]
+        flags[i, TRUNCATED] = (
+            not terminated
+            and (pose[i, T] >= pose[i, TIME_LIMIT] - 1e-9 or abs(pose[i, CROSS]) > pf[CORRIDOR])
+        ) or (pi[MAX_STEPS] > 0 and steps >= pi[MAX_STEPS])
+
+
+@njit(cache=True, inline="always")
+def observe(episodes, pose, counts, table, distances, low, high, obs) -> None:
+    """Each episode's observation after the camera rows (already in ``obs[i]``): ego, path
+    part, then every entry clipped to the space's bounds (float32)."""
+    a = obs.shape[1] - 8 - 2 * distances.shape[0]  # where the ego part starts
+    for i in episodes:
+        psi = pose[i, PSI]
+        obs[i, a], obs[i, a + 1], obs[i, a + 2] = pose[i, X], pose[i, Y], psi
+        obs[i, a + 3], obs[i, a + 4], obs[i, a + 5] = pose[i, V], pose[i, R], pose[i, CROSS]
+        obs[i, a + 6] = wrap_angle(psi - pose[i, HEADING])
+        obs[i, a + 7] = pose[i, S] / pose[i, LENGTH]
+        preview(
+            table, i, counts[i, LAST], pose[i, DS], pose[i, LENGTH], pose[i, X], pose[i, Y],
+            math.cos(psi), math.sin(psi), pose[i, S], distances, obs, a + 8,
         )  # fmt: skip
-        outcome[i, :] = 0.0
-        outcome[i, CLEARANCE] = clearance
-        outcome[i, COST] = 1.0 if clearance < pf[SAFETY] else 0.0
-        flags[i, :] = False
-        observe(pose[i], counts[i], table[i], distances, low, high, obs[i])
+        for k in range(obs.shape[1]):
+            value = obs[i, k]
+            if value > high[k]:
+                obs[i, k] = high[k]
+            if value < low[k]:
+                obs[i, k] = low[k]
 
 
 #: Rows of :func:`gather_outcomes`' float output after the outcome columns.
@@ -306,18 +276,79 @@ def gather_outcomes(pose, outcome, flags, values, ends) -> int:
     """The last step's results of every episode as rows (one array per quantity, for the vector
     API): ``values`` (11, N) the outcome columns, then cross-track error, time and progress;
     ``ends`` (5, N) the flags, then ``done`` (terminated or truncated). Returns how many are done."""
-    done = 0
-    for i in range(pose.shape[0]):
-        for k in range(outcome.shape[1]):
+    n = pose.shape[0]
+    for k in range(outcome.shape[1]):  # (row by row: a fourth of the time of episode by episode)
+        for i in range(n):
             values[k, i] = outcome[i, k]
+    for i in range(n):
         values[G_CROSS, i] = pose[i, CROSS]
         values[G_TIME, i] = pose[i, T]
         values[G_PROGRESS, i] = pose[i, S] / pose[i, LENGTH]
-        for k in range(flags.shape[1]):
+    for k in range(flags.shape[1]):
+        for i in range(n):
             ends[k, i] = flags[i, k]
-        ends[4, i] = flags[i, TERMINATED] or flags[i, TRUNCATED]
-        done += ends[4, i]
+    done = 0
+    for i in range(n):
+        ends[4, i] = ended = flags[i, TERMINATED] or flags[i, TRUNCATED]
+        done += ended
     return done
+
+
+@njit(cache=True)
+def finite_actions(episodes, actions) -> bool:
+    """Whether the action of every episode of ``episodes`` is finite (the others' are ignored)."""
+    for i in episodes:
+        if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1])):
+            return False
+    return True
+
+
+@njit(cache=True)
+def step_episodes(
+    episodes, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
+    values, ends,
+) -> int:  # fmt: skip
+    """Step every episode of ``episodes`` (int64): move (and track), frame, judge, observe; then
+    :func:`gather_outcomes` of every episode into ``values`` and ``ends``, whose count of episodes
+    done it returns. -1, changing nothing (drawing nothing), when an action of ``episodes`` is
+    not finite.
+
+    Each rule runs over the episodes in its own loop (the episode index ``i`` into the whole
+    arrays): numba counts a reference for every array a call passes, which made a quarter of the
+    step when the rules were calls inside one loop over episodes."""
+    if not finite_actions(episodes, actions):
+        return -1
+    moves(episodes, actions, pf, pose, counts, table)
+    camera_frames(
+        episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
+        streams, truth, obs, outcome, u, cam,
+    )  # fmt: skip
+    judge(episodes, pose, counts, pf, pi, outcome, flags)
+    observe(episodes, pose, counts, table, distances, low, high, obs)
+    return gather_outcomes(pose, outcome, flags, values, ends)
+
+
+@njit(cache=True)
+def reset_frames(
+    episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
+    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
+):  # fmt: skip
+    """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
+    clearance and cost, zero rewards, the observation."""
+    camera_frames(
+        episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
+        streams, truth, obs, outcome, u, cam,
+    )  # fmt: skip
+    for i in episodes:
+        clearance = outcome[i, CLEARANCE]
+        for k in range(outcome.shape[1]):
+            outcome[i, k] = 0.0
+        outcome[i, CLEARANCE] = clearance
+        outcome[i, COST] = 1.0 if clearance < pf[SAFETY] else 0.0
+        for k in range(flags.shape[1]):
+            flags[i, k] = False
+    observe(episodes, pose, counts, table, distances, low, high, obs)
 
 
 @njit(cache=True)
@@ -351,7 +382,7 @@ def start_episode(
     initial_dropout(
         pi[DROPOUT_KIND], streams[i, GEN], n, pi[FRAMES_PER_PERIOD], pf[LOSS_FRACTION], dropout[i]
     )
-    start_block(streams[i], n)
+    start_block(i, streams, n)
     obstacle_slot[i] = -1
     slot_obstacle[i] = -1
     times[i] = 0.0
@@ -362,3 +393,30 @@ def start_episode(
 #: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
 #: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
 PROJECTION_WINDOW = 5.0
+
+
+@njit(cache=True)
+def start_episodes(
+    episodes, samples, path_at, steps, centres, radii, obstacle_at, time_factor, speed, pf, pi,
+    pose, counts, table, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
+) -> int:  # fmt: skip
+    """:func:`start_episode` of each of ``episodes`` from its path's start, on the scenarios of
+    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (concatenated: episode ``k``'s path
+    ``samples[:, path_at[k]:path_at[k + 1]]``, its obstacles ``obstacle_at[k]:obstacle_at[k + 1]``),
+    with the time limit ``time_factor length / speed``. Returns -1, or the position in
+    ``episodes`` of the first path that cannot be tracked."""
+    start = np.empty(3)
+    for k in range(episodes.shape[0]):
+        a, b, ds = path_at[k], path_at[k + 1], steps[k]
+        x, y, psi = samples[0, a:b], samples[1, a:b], samples[2, a:b]
+        length = (b - a - 1) * ds
+        start[0], start[1], start[2] = x[0], y[0], psi[0]
+        hi = min(b - a, int(PROJECTION_WINDOW / ds) + 2)  # the closest point is s = 0: local
+        c, d = obstacle_at[k], obstacle_at[k + 1]
+        if not start_episode(
+            episodes[k], x, y, psi, ds, length, centres[c:d], radii[c:d], start, 0, hi,
+            time_factor * length / speed, pf, pi, pose, counts, table, obstacles, dropout,
+            obstacle_slot, slot_obstacle, times, truth, streams,
+        ):  # fmt: skip
+            return k
+    return -1
