@@ -1,6 +1,7 @@
 """The VisionAvoid env: API checks, episode logic, reward terms, determinism, rendering."""
 
 import json
+import pickle
 import subprocess
 import sys
 import warnings
@@ -244,6 +245,12 @@ def test_save_and_restore_continue_bit_for_bit(env_id):
         other.set_state(snapshot)
     with pytest.raises(ValueError, match="not an env state snapshot"):
         env.set_state(b"garbage")
+    # a snapshot of a core with another structure (an array of another rank, as when the camera's
+    # numbers became one row per episode) is refused at once, not at the next step
+    older = pickle.loads(snapshot)
+    older["_sim"].u = older["_sim"].u[0]
+    with pytest.raises(ValueError, match="another version of the simulation core"):
+        env.set_state(pickle.dumps(older))
 
 
 def test_start_pose_heading_is_wrapped_at_reset():

@@ -341,6 +341,12 @@ class VisionAvoidEnv(gym.Env):
             raise ValueError(f"not an env state snapshot ({type(exc).__name__})") from None
         if not isinstance(saved, dict) or saved.get("config") != self.config:
             raise ValueError("the snapshot is of an env with another configuration")
+        sim = saved.get("_sim")
+        if not isinstance(sim, EpisodeBatch) or sim.layout != self._sim.layout:
+            raise ValueError(
+                "the snapshot was made by another version of the simulation core (its state "
+                "arrays differ): snapshots do not carry across versions"
+            )
         self.__dict__.update(saved)
 
     def close(self):

@@ -10,6 +10,7 @@ state in (:meth:`EpisodeBatch.take`) and reads it back out (:meth:`EpisodeBatch.
 
 from __future__ import annotations
 
+import hashlib
 import math
 
 import numpy as np
@@ -292,6 +293,18 @@ class EpisodeBatch:
         return gather_outcomes(self.pose, self.outcome, self.flags, values, ends)
 
     # ------------------------------------------------------------------ reading
+    @property
+    def layout(self) -> str:
+        """A digest of the batch's structure: the column indices of
+        :mod:`~vision_avoid_env.core.layout` and each array's name, dtype and rank. A snapshot
+        (:meth:`~vision_avoid_env.env.VisionAvoidEnv.get_state`) made by a core of another structure
+        has another digest, and is refused in one line instead of failing at the next step."""
+        columns = sorted((k, repr(v)) for k, v in vars(L).items() if k.isupper())
+        arrays = sorted(
+            (k, v.dtype.str, v.ndim) for k, v in vars(self).items() if isinstance(v, np.ndarray)
+        )
+        return hashlib.sha256(repr((columns, arrays)).encode()).hexdigest()[:16]
+
     @property
     def nbytes(self) -> int:
         """Bytes held by the state arrays."""
