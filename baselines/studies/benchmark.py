@@ -368,30 +368,40 @@ _MEMORY_PROBE = textwrap.dedent(
             return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
     base = peak_rss_mb()
-    tracemalloc.start()
+    traced = sys.argv[3] == "traced"
+    if traced:
+        tracemalloc.start()
     env = gym.make_vec("VisionAvoid-v0", num_envs=int(sys.argv[1]))
     env.action_space.seed(0)
     env.reset(seed=0)
     for _ in range(int(sys.argv[2])):
         env.step(env.action_space.sample())
-    peak = tracemalloc.get_traced_memory()[1]
-    print(json.dumps({"peak_rss_mb": peak_rss_mb(), "rss_after_imports_mb": base,
-                      "tracemalloc_peak_mb": peak / 2**20,
-                      "state_mb": env.unwrapped.nbytes / 2**20}))
+    out = {"peak_rss_mb": peak_rss_mb(), "rss_after_imports_mb": base,
+           "state_mb": env.unwrapped.nbytes / 2**20}
+    if traced:
+        out["tracemalloc_peak_mb"] = tracemalloc.get_traced_memory()[1] / 2**20
+    print(json.dumps(out))
     """
 )
 
 
 def memory(quick: bool, repeats: int, num_envs: int = 1024) -> dict:
-    """Peak memory of a ``num_envs`` vector env stepped a while, in a fresh process."""
+    """Peak memory of a ``num_envs`` vector env stepped a while, in a fresh process; the
+    allocations' peak (tracemalloc) in a second one, since tracing costs memory of its own (a
+    traceback per allocation) that would inflate the first's RSS."""
+
+    def probe(mode: str) -> dict:
+        result = subprocess.run(
+            [sys.executable, "-c", _MEMORY_PROBE, str(num_envs), str(steps), mode],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        return json.loads(result.stdout)
+
     steps = 50 if quick else 500
-    result = subprocess.run(
-        [sys.executable, "-c", _MEMORY_PROBE, str(num_envs), str(steps)],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    out = json.loads(result.stdout)
+    out = probe("plain")
+    out["tracemalloc_peak_mb"] = probe("traced")["tracemalloc_peak_mb"]
     out["growth_mb"] = out["peak_rss_mb"] - out["rss_after_imports_mb"]
     out.update(num_envs=num_envs, steps=steps)
     return out
@@ -402,7 +412,8 @@ def _print_memory(r: dict) -> None:
     print(
         f"peak RSS {r['peak_rss_mb']:.0f} MB ({r['rss_after_imports_mb']:.0f} MB after imports, "
         f"so {r['growth_mb']:.0f} MB for the env; target < 300 MB); numpy and Python "
-        f"allocations peak at {r['tracemalloc_peak_mb']:.0f} MB, of which the episodes' state "
+        f"allocations (traced in another run) peak at {r['tracemalloc_peak_mb']:.0f} MB, of which "
+        f"the episodes' state "
         f"arrays (padded path tables included) {r['state_mb']:.0f} MB"
     )
 
