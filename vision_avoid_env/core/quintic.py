@@ -19,34 +19,30 @@ from numba import njit
 
 
 @njit(cache=True)
-def _horner(rows, row, segment, powers, u):
-    """``sum_k rows[k, row, segment] u^k`` over the first ``powers`` powers, by Horner's scheme."""
-    out = rows[powers - 1, row, segment] * u
-    for k in range(powers - 2, -1, -1):
-        out += rows[k, row, segment]
-        if k:
-            out *= u
-    return out
-
-
-@njit(cache=True)
 def arclength_nodes(rows, u, intervals):
     """Cumulative arclength ``S_i(u_j)`` (m, intervals + 1) of each segment at ``u_j = u[2 j]``.
 
     ``u`` is the Simpson grid ``k / (2 intervals)``: the speed ``|c'(u)|`` at an interval's ends
     and midpoint gives its length (error ``O(h^5)``). Returns an empty array when the speed
-    vanishes at a sample (a cusp).
+    vanishes at a sample (a cusp). The speeds of a segment are one loop without a branch (the
+    cusp check follows it), which the compiler vectorises; each lane rounds as the scalar
+    Horner scheme does, so the nodes are the same to the last bit.
     """
     m = rows.shape[2]
     s = np.zeros((m, intervals + 1))
     speed = np.empty(u.shape[0])
     for i in range(m):
-        for k in range(u.shape[0]):
-            dx = _horner(rows, 2, i, 5, u[k])
-            dy = _horner(rows, 3, i, 5, u[k])
+        a, b = rows[:, 2, i], rows[:, 3, i]  # the coefficients of x' and y', powers first
+        for k in range(u.shape[0]):  # (Horner's order)
+            x = u[k]
+            dx = (((a[4] * x + a[3]) * x + a[2]) * x + a[1]) * x + a[0]
+            dy = (((b[4] * x + b[3]) * x + b[2]) * x + b[1]) * x + b[0]
             speed[k] = math.sqrt(dx * dx + dy * dy)
-            if speed[k] < 1e-9:
-                return np.zeros((0, 0))
+        cusp = False
+        for k in range(u.shape[0]):
+            cusp |= speed[k] < 1e-9
+        if cusp:
+            return np.zeros((0, 0))
         total = 0.0
         for j in range(intervals):
             total += (speed[2 * j] + 4.0 * speed[2 * j + 1] + speed[2 * j + 2]) / (6.0 * intervals)
