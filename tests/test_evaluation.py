@@ -376,24 +376,32 @@ def test_agents_are_built_with_the_suites_agent_config():
     assert suite.env_config().camera.geometry == "circle"
 
 
+def agent_package(tmp_path, monkeypatch, name: str, agents_source: str) -> None:
+    """An importable package ``name`` whose ``agents`` module is ``agents_source``."""
+    package = tmp_path / name
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "agents.py").write_text(agents_source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+
 def test_an_agent_of_your_own_by_module_and_factory(tmp_path, monkeypatch):
     """``--agent module:factory`` imports the module and calls ``factory(settings, seed=...)``, as
     the registry calls its factories (CONTRIBUTING.md's how-to)."""
     from baselines.harness.episode import resolve_agent
     from vision_avoid_env import make_config
 
-    package = tmp_path / "my_pkg"
-    package.mkdir()
-    (package / "__init__.py").write_text("")
-    (package / "agents.py").write_text(
+    agent_package(
+        tmp_path,
+        monkeypatch,
+        "my_pkg",
         "from baselines.agents.trivial import NaiveAgent\n\n"
         "def make(settings, seed=0, **kwargs):\n"
         "    policy = NaiveAgent(settings, seed=seed, **kwargs)\n"
         "    policy.seed_seen = seed\n"
         "    return policy\n"
-        "\nnot_callable = 3\n"
+        "\nnot_callable = 3\n",
     )
-    monkeypatch.syspath_prepend(str(tmp_path))
     assert check_agent("my_pkg.agents:make") == "my_pkg.agents:make"
     policy = resolve_agent("my_pkg.agents:make", make_config(), seed=7)
     assert type(policy).__name__ == "NaiveAgent" and policy.seed_seen == 7
@@ -408,10 +416,10 @@ def test_an_agent_of_your_own_by_module_and_factory(tmp_path, monkeypatch):
 def test_the_compute_per_step_is_the_agents_cpu_time_not_the_wall_clock(tmp_path, monkeypatch):
     """``policy_ms_per_step`` counts what ``act`` costs, not what the machine's load adds: an agent
     that waits 5 ms a step (as a preempted one does) costs almost nothing."""
-    package = tmp_path / "waiting_pkg"
-    package.mkdir()
-    (package / "__init__.py").write_text("")
-    (package / "agents.py").write_text(
+    agent_package(
+        tmp_path,
+        monkeypatch,
+        "waiting_pkg",
         "import time\n\n"
         "from baselines.agents.trivial import NaiveAgent\n\n\n"
         "class Waiting(NaiveAgent):\n"
@@ -419,9 +427,8 @@ def test_the_compute_per_step_is_the_agents_cpu_time_not_the_wall_clock(tmp_path
         "        time.sleep(0.005)\n"
         "        return super().act(observation)\n\n\n"
         "def make(settings, seed=0, **kwargs):\n"
-        "    return Waiting(settings, seed=seed, **kwargs)\n"
+        "    return Waiting(settings, seed=seed, **kwargs)\n",
     )
-    monkeypatch.syspath_prepend(str(tmp_path))
     from vision_avoid_env import make_config
 
     config = make_config(task={"time_limit_factor": 0.05})
