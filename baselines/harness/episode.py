@@ -5,7 +5,7 @@ needs.
 :func:`run_episode` builds the env from the suite's config and the agent from what it may know of the
 config it is told (:meth:`~baselines.harness.suites.Suite.agent_config`, reduced to
 :class:`~baselines.agents.settings.AgentSettings`) and the episode's scenario seed. It records the
-true poses, the per-step ``info`` fields, the rewards, the wall time of every ``agent.act`` call and,
+true poses, the per-step ``info`` fields, the rewards, the CPU time of every ``agent.act`` call and,
 for agents whose ``diagnostics()`` report ``estimates``, their per-slot size and range estimates next
 to the truth (``info["privileged"]``: ``slot_obstacle``, ``radii``, ``range``). The harness reads
 the truth; an agent is handed it only if its registry entry is ``privileged``

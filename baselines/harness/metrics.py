@@ -2,7 +2,7 @@
 
 The evaluator (:mod:`baselines.harness.evaluation`) records, per episode, the true robot positions
 ``positions`` (``(T + 1, 2)``, m: the start and the position after each of the ``T`` steps, from
-``info["privileged"]["pose"]``), the per-step ``info`` fields, the rewards, the wall time of each
+``info["privileged"]["pose"]``), the per-step ``info`` fields, the rewards, the CPU time of each
 ``agent.act`` call and, for agents whose ``diagnostics()`` report ``estimates``, their size and range
 estimates next to the truth. Each function below turns some of these into one number (or one array),
 so a metric is defined in one place and tested on hand-built trajectories.

@@ -131,21 +131,21 @@ def paired_act_time(
         for worker in workers.values():  # imports, compiled kernels, first allocations
             worker.run(episodes[:1])
         per_round = {name: [] for name in trees}
-        frames = dict.fromkeys(trees, 0)
         diff = None
         for r in range(rounds):
             cpu, count, taken = dict.fromkeys(trees, 0.0), dict.fromkeys(trees, 0), {}
+            keep = actions and r == 0
             for j in range(0, len(episodes), chunk):
                 names = list(trees) if (j // chunk + r) % 2 == 0 else list(trees)[::-1]
                 for name in names:
-                    results = workers[name].run(episodes[j : j + chunk], actions and r == 0)
+                    results = workers[name].run(episodes[j : j + chunk], keep)
                     cpu[name] += sum(e["cpu_s"] for e in results)
                     count[name] += sum(e["frames"] for e in results)
-                    taken.setdefault(name, []).extend(e.get("actions") for e in results)
+                    if keep:
+                        taken.setdefault(name, []).extend(e["actions"] for e in results)
             for name in trees:
                 per_round[name].append(1e3 * cpu[name] / count[name])
-            frames = count
-            if actions and r == 0:
+            if keep:
                 diff = _largest_difference(taken["base"], taken["new"])
     finally:
         for worker in workers.values():
@@ -156,7 +156,7 @@ def paired_act_time(
         "episodes": [list(e) for e in episodes],
         "rounds": rounds,
         "chunk": chunk,
-        "frames_per_round": frames,
+        "frames_per_round": count,
         "ms_per_frame": per_round,
         "ratio": {"median": statistics.median(ratios), "min": min(ratios), "max": max(ratios)},
         "ratios": ratios,

@@ -476,7 +476,7 @@ def deform_path(
         iterations += 1
         tie = _tie_broken_centres(nodes, centres, tie_tolerance)
         if tie is not centres:
-            _, grad = potential_field(nodes[0], nodes[1], tie, win.radius, d0)
+            grad = _field(nodes[0], nodes[1], tie, win.radius, win.d0, win.scale, win.floor)[1]
         g = win.gradient(nodes, jac, grad)
         pinv, m = win.constraint(nodes, jac)
         direction = pinv @ (m @ g) - g  # -g projected onto the null space of M

@@ -257,23 +257,24 @@ class Planner:
         centres, r_d, owner, own = spread_discs(beliefs, discs, x, y)
         violated = np.array(entered)[owner]
         near = np.hypot(centres[:, 0] - x, centres[:, 1] - y) - r_d < self.settings.lookahead
+
         # Inflated by the hysteresis, then (a gap too narrow for it) not: the spread discs, then
         # (where they leave no passage) the estimates alone. A failure keeps the first attempt's
         # best iterate (judged against the current path below).
+        def attempts():  # (window, discs kept, inflation): a window once per set of discs
+            for discs_used in (every,) if own.all() else (every, own):
+                entered_used = violated & discs_used
+                window = choose_window(
+                    self.path, self.follower.s, centres[entered_used], r_d[entered_used]
+                )
+                if window is not None:
+                    for extra in (hysteresis, 0.0):
+                        yield window, near & discs_used, extra
+
         every = np.ones_like(own)
-        attempts = [(every, hysteresis), (every, 0.0), (own, hysteresis), (own, 0.0)]
-        if own.all():
-            del attempts[2:]
         tried = []
         t0 = time.perf_counter()
-        for discs_used, extra in attempts:
-            entered_used = violated & discs_used
-            window = choose_window(
-                self.path, self.follower.s, centres[entered_used], r_d[entered_used]
-            )
-            if window is None:
-                continue
-            keep = near & discs_used
+        for window, keep, extra in attempts():
             radii = r_d[keep] + extra
             result = deform_path(
                 self.path, *window, centres[keep], radii, **self.settings.deformation
