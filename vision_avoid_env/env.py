@@ -226,7 +226,7 @@ class VisionAvoidEnv(gym.Env):
         a[0] = _action_values(action)
         sim = self._sim
         if self._lent:  # the generator was handed out (np_random): the episode goes on from it
-            sim.take(0, self._np_random)
+            sim.take(0, super().np_random)
             self._lent = False
         sim.step(a, *self._results)
         pose, outcome, flags = sim.pose[0].tolist(), sim.outcome[0].tolist(), sim.flags[0].tolist()
@@ -253,7 +253,7 @@ class VisionAvoidEnv(gym.Env):
 
     @np_random.setter
     def np_random(self, value: np.random.Generator) -> None:
-        self._np_random, self._np_random_seed = value, -1
+        gym.Env.np_random.fset(self, value)  # (Gymnasium's setter: the seed becomes unknown)
         self._lent = True
 
     @property

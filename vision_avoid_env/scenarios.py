@@ -15,7 +15,6 @@ Two families:
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -163,7 +162,7 @@ def draw_procedural(
     """:func:`procedural_scenario` drawing from a PCG64 stream array
     (:mod:`~vision_avoid_env.core.pcg64`), which it moves on (:func:`draw_procedurals` of one
     episode)."""
-    streams = stream.reshape(1, 1, -1)  # one episode whose generator row is ``stream`` (a view)
+    streams = stream[None, None]  # one episode whose generator row is ``stream`` (a view)
     return draw_procedurals(streams, np.zeros(1, dtype=np.int64), cfg, task, robot_radius)[0][0]
 
 
@@ -174,24 +173,26 @@ def draw_procedurals(
     """The procedural scenarios of ``episodes`` (int64), each drawn from its generator
     ``streams[i, GEN]`` (the batch's stream arrays, moved on), in one kernel call
     (:func:`~vision_avoid_env.core.procedural.draw_scenarios`): ``(scenarios, arrays)``, the
-    scenarios' paths views of the kernel's concatenated samples and ``arrays`` those samples
+    scenarios' paths copies of the kernel's concatenated samples and ``arrays`` those samples
     ``(samples, path_at, steps, centres, radii, obstacle_at)``. The first episode that draws no
     scenario raises its refusal (:func:`procedural_scenario`)."""
     gp = _parameters(cfg, task, robot_radius)
-    outcome, drawn, samples, path_at, steps, centres, radii, oversize, obstacle_at, refused, longest = (
+    outcome, _, samples, path_at, steps, centres, radii, oversize, obstacle_at, refused, longest = (
         G.draw_scenarios(streams, episodes, gp, MAX_ATTEMPTS, MAX_TABLE_POINTS)
     )  # fmt: skip
     if outcome != G.SCENARIO:
         raise _refusal(outcome, longest, refused, cfg, task)
     obstacles = obstacle_at.tolist()
-    oversized = [[] for _ in range(drawn)]  # each scenario's oversize obstacles
-    for j in np.flatnonzero(oversize[: obstacles[-1]]).tolist():
-        k = bisect.bisect_right(obstacles, j) - 1
-        oversized[k].append(j - obstacles[k])
     paths = Path.of_samples(samples, path_at.tolist(), steps.tolist())
     scenarios = [
-        Scenario(path, centres[a:b], radii[a:b], "procedural", tuple(big_ones))
-        for path, a, b, big_ones in zip(paths, obstacles, obstacles[1:], oversized)
+        Scenario(
+            path,
+            centres[a:b],
+            radii[a:b],
+            "procedural",
+            tuple(np.flatnonzero(oversize[a:b]).tolist()),
+        )
+        for path, a, b in zip(paths, obstacles, obstacles[1:])
     ]
     return scenarios, (samples, path_at, steps, centres, radii, obstacle_at)
 

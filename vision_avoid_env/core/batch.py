@@ -106,7 +106,6 @@ class EpisodeBatch:
     def __init__(self, config: EnvConfig, n: int, max_steps: int | None = None):
         self.config = cfg = config
         self.n = n
-        self.dropout = dropout_from_config(cfg.camera.dropout, cfg.dt)
         self.pf, self.pi = parameters(cfg)
         self.pi[L.MAX_STEPS] = max_steps or 0  # truncation after this many steps (0: none)
         bounds = observation_bounds(cfg).values()

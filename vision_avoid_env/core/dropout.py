@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .layout import LOST, STATE
+from .layout import BERNOULLI, LOST, MARKOV, NO_DROPOUT, PERIODIC, STATE
 from .pcg64 import bounded, next_double
 
 
@@ -31,9 +31,9 @@ def initial_dropout(kind, stream, n, frames_per_period, loss_fraction, state):
     """Draw the first ``n`` obstacles' initial ``state[:, STATE]`` of the model from ``stream``
     (module docstring); ``state[:, LOST]`` starts False."""
     for j in range(n):
-        if kind == 1:
+        if kind == PERIODIC:
             state[j, STATE] = bounded(stream, 0, frames_per_period)
-        elif kind == 3:
+        elif kind == MARKOV:
             state[j, STATE] = next_double(stream) < loss_fraction
         else:
             state[j, STATE] = 0
@@ -49,13 +49,13 @@ def advance_dropouts(
     ``u[i, row]`` the frame's uniforms)."""
     for i in episodes:
         for j in range(n[i]):
-            if kind == 0:
+            if kind == NO_DROPOUT:
                 lost = False
-            elif kind == 1:
+            elif kind == PERIODIC:
                 phase = state[i, j, STATE]
                 lost = phase < lost_frames
                 state[i, j, STATE] = 0 if phase + 1 == frames_per_period else phase + 1
-            elif kind == 2:
+            elif kind == BERNOULLI:
                 lost = u[i, row, j] < p_loss
             else:
                 lost = u[i, row, j] >= p_recover if state[i, j, STATE] else u[i, row, j] < p_lose

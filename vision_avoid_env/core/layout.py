@@ -119,7 +119,8 @@ N_PI = 8
 
 #: Camera geometries (``pi[GEOMETRY]``) and drop-out kinds (``pi[DROPOUT_KIND]``) as codes.
 GEOMETRY_CODES = {"paper": 0, "circle": 1}
-DROPOUT_CODES = {"none": 0, "periodic": 1, "bernoulli": 2, "markov": 3}
+NO_DROPOUT, PERIODIC, BERNOULLI, MARKOV = range(4)
+DROPOUT_CODES = {"none": NO_DROPOUT, "periodic": PERIODIC, "bernoulli": BERNOULLI, "markov": MARKOV}
 
 #: Reason codes, one per obstacle and frame (priority: out of range, out of FOV, occluded).
 VISIBLE = 0

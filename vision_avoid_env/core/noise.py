@@ -20,8 +20,9 @@ from numba import njit
 
 from .pcg64 import next_double
 
-#: Noise models as codes.
-NOISE_CODES = {"none": 0, "uniform": 1, "gaussian": 2}
+#: Noise models as codes (module-level integers, which numba compiles as constants).
+NO_NOISE, UNIFORM, GAUSSIAN = range(3)
+NOISE_CODES = {"none": NO_NOISE, "uniform": UNIFORM, "gaussian": GAUSSIAN}
 #: Half the spacing of ``Generator.random`` outputs: shifts them to the open interval (0, 1).
 HALF_ULP = 2.0**-54
 
@@ -33,10 +34,10 @@ def noise_parameters(model: str, level: float) -> tuple[int, float, float]:
     if model not in NOISE_CODES:
         raise ValueError(f"unknown noise model {model!r}; expected one of {tuple(NOISE_CODES)}")
     if model == "uniform":
-        return 1, 2.0 * level, 1.0 - level + 2.0 * level * HALF_ULP
+        return UNIFORM, 2.0 * level, 1.0 - level + 2.0 * level * HALF_ULP
     if model == "gaussian":
-        return 2, level, 1.0
-    return 0, 1.0, 0.0
+        return GAUSSIAN, level, 1.0
+    return NO_NOISE, 1.0, 0.0
 
 
 # Cephes ndtri's rational approximations (highest power first).
@@ -121,9 +122,9 @@ def ndtri(y0: float) -> float:
 def noise_factor(u: float, model: int, scale: float, shift: float) -> float:
     """The multiplicative factor ``1 + e`` of a uniform ``u`` on [0, 1) (module docstring;
     ``scale`` and ``shift`` from :func:`noise_parameters`)."""
-    if model == 1:
+    if model == UNIFORM:
         return u * scale + shift
-    if model == 2:
+    if model == GAUSSIAN:
         return ndtri(u + HALF_ULP) * scale + shift
     return u
 
