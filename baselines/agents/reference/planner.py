@@ -156,9 +156,15 @@ def planning_discs(beliefs: dict, x: float, y: float) -> list[tuple[float, float
     discs = []
     for belief in beliefs.values():
         cx, cy = belief.centre.tolist()
-        reach = max(math.hypot(cx - x, cy - y) - INSIDE_MARGIN, 1e-3)
-        discs.append((cx, cy, min(belief.r_d, PLANNING_RADIUS_CAP, reach)))
+        room = _room(math.hypot(cx - x, cy - y))
+        discs.append((cx, cy, min(belief.r_d, PLANNING_RADIUS_CAP, room)))
     return discs
+
+
+def _room(distance: float) -> float:
+    """The largest radius a disc centred ``distance`` from the robot is planned with: it ends
+    :data:`INSIDE_MARGIN` from the robot."""
+    return max(distance - INSIDE_MARGIN, 1e-3)
 
 
 def spread_discs(
@@ -183,7 +189,7 @@ def spread_discs(
                 radii.append(r)
             else:
                 centres.append((x + lam * (cx - x), y + lam * (cy - y)))
-                radii.append(min(r, max(lam * reach - INSIDE_MARGIN, 1e-3)))
+                radii.append(min(r, _room(lam * reach)))
             owner.append(i)
             own.append(lam == 1.0)
     return np.array(centres), np.array(radii), np.array(owner), np.array(own)
@@ -224,9 +230,10 @@ class Planner:
     # ------------------------------------------------------------------ per frame
     def command(self, t: float, x: float, y: float, psi: float, v: float, dt: float, beliefs: dict):
         """Speed and yaw rate for this frame given ``beliefs`` (key -> :class:`Belief`)."""
+        discs = planning_discs(beliefs, x, y)
         if beliefs:
-            self._plan(t, x, y, psi, beliefs, planning_discs(beliefs, x, y))
-        if self.deformed_for and self.may_revert(x, y, beliefs):
+            self._plan(t, x, y, psi, beliefs, discs)
+        if self.deformed_for and self.may_revert(x, y, beliefs, discs):
             self._switch(self.original, x, y, psi)
             self.events.append(
                 {"t": t, "kind": "revert", "obstacles": sorted(self.deformed_for, key=str)}
@@ -329,8 +336,10 @@ class Planner:
         soon = path_criterion(self.path, s, s + self.settings.imminent_distance, centres, r_d)
         return bool(soon.any())
 
-    def may_revert(self, x, y, beliefs) -> bool:
-        """Obstacles of the deformation out of range, and the original path ahead clear."""
+    def may_revert(self, x, y, beliefs, discs=None) -> bool:
+        """Obstacles of the deformation out of range, and the original path ahead clear of the
+        believed discs (``discs``: :func:`planning_discs` of ``beliefs`` at ``(x, y)``, when the
+        caller has them)."""
         rs = self.settings.sensor_range
         for key in self.deformed_for:
             b = beliefs.get(key)
@@ -340,7 +349,7 @@ class Planner:
                     return False
         if not beliefs:
             return True
-        centres, r_d = _disc_arrays(planning_discs(beliefs, x, y))
+        centres, r_d = _disc_arrays(planning_discs(beliefs, x, y) if discs is None else discs)
         s0 = self.original.project(x, y).s
         return not path_criterion(
             self.original, s0, s0 + self.settings.lookahead, centres, r_d
