@@ -220,3 +220,32 @@ def test_counters_count_every_episode_loaded():
         if env.episodes_started >= 8:
             break
     assert env.episodes_started >= 8
+
+
+def _leaves(info: dict, prefix: str = "") -> dict:
+    """An info's arrays by their key path (``rewards/progress``, ...)."""
+    out = {}
+    for key, value in info.items():
+        if isinstance(value, dict):
+            out.update(_leaves(value, f"{prefix}{key}/"))
+        else:
+            out[prefix + key] = value
+    return out
+
+
+def test_step_infos_are_sync_vector_envs_and_fresh():
+    """A step's info has SyncVectorEnv's keys, dtypes and masks over the single envs, and none of
+    its arrays is one of the previous step's (the values are views of the core's results)."""
+    batched, singles = _pair("VisionAvoid-v0", 2, AutoresetMode.NEXT_STEP)
+    batched.reset(seed=0)
+    singles.reset(seed=0)
+    actions = np.zeros((2, 2), dtype=np.float32)
+    first = _leaves(batched.step(actions)[4])
+    expected = _leaves(singles.step(actions)[4])
+    second = _leaves(batched.step(actions)[4])
+    assert set(first) == set(second) == set(expected)
+    for key, value in expected.items():
+        assert first[key].dtype == value.dtype and first[key].shape == value.shape, key
+        if key.rsplit("/", 1)[-1].startswith("_"):
+            np.testing.assert_array_equal(first[key], value, err_msg=key)
+        assert not np.shares_memory(first[key], second[key]), key

@@ -10,6 +10,7 @@ step for step, autoreset included (``tests/test_vector_env.py`` checks it).
 
 from __future__ import annotations
 
+import operator
 import time
 from collections.abc import Mapping
 
@@ -33,6 +34,13 @@ STEP_INFO_KEYS = ("is_success", "collision", "cost", "clearance", "cross_track_e
 RESET_INFO_KEYS = ("path", "scenario", "oversize")
 _MASKED_KEYS = tuple(f"_{key}" for key in (*STEP_INFO_KEYS, "time", "rewards"))
 _MASKED_REWARDS = tuple(f"_{key}" for key in L.REWARD_TERMS)
+#: The rows of the core's results (:meth:`~vision_avoid_env.core.batch.EpisodeBatch.gather`) that
+#: a step's info and rewards are, in the order :meth:`VisionAvoidVectorEnv._step_infos` names them.
+_VALUE_ROWS = operator.itemgetter(
+    L.REWARD, L.R_PROGRESS, L.R_CROSS_TRACK, L.R_DANGER, L.R_COLLISION, L.R_SUCCESS, L.CLEARANCE,
+    L.COST, G_CROSS, G_TIME, G_PROGRESS,
+)  # fmt: skip
+_END_ROWS = operator.itemgetter(L.TERMINATED, L.TRUNCATED, L.SUCCESS, L.COLLISION, 4)  # 4: done
 
 
 class VisionAvoidVectorEnv(gym.vector.VectorEnv):
@@ -145,12 +153,15 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
         sizes = [box.shape[0] for box in self.single_observation_space.spaces.values()]
-        self._split = np.cumsum(sizes)[:-1].tolist()
+        a, b = np.cumsum(sizes)[:-1].tolist()
+        # (index tuples made once: a step's three observation views cost 2/3 of building them)
+        self._parts = (np.s_[:, :a], np.s_[:, a:b], np.s_[:, b:])
         self._sim = EpisodeBatch(cfg, n, max_episode_steps)
         #: The prescribed path of each sub-env's current episode.
         self.paths = self._sim.paths
         self._scenarios: list = [None] * n
         self._autoreset = np.zeros(n, dtype=bool)
+        self._actions = np.empty((n, 2))  # (each step's actions as the core reads them)
         self._everyone = np.ones(n, dtype=bool)  # (copied for each step's masks)
         self._n_ended = 0  # sub-envs that ended on the last step (NEXT_STEP resets them next)
         self._has_reset = False
@@ -335,7 +346,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
                 f"actions must be real numbers of shape ({self.num_envs}, 2), got shape "
                 f"{a.shape} of dtype {a.dtype}"
             )
-        a = a.astype(float, copy=False)
+        self._actions[...] = a  # (float64, as the core reads them: cheaper than a fresh array)
+        a = self._actions
         if self._lent:
             self._take_back()
         sim = self._sim
@@ -407,8 +419,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
 
     def _observation(self) -> dict[str, np.ndarray]:
         buf = self._sim.obs.copy()
-        a, b = self._split
-        return {"camera": buf[:, :a], "ego": buf[:, a:b], "path": buf[:, b:]}
+        camera, ego, path = self._parts
+        return {"camera": buf[camera], "ego": buf[ego], "path": buf[path]}
 
     def _results(self) -> tuple[np.ndarray, np.ndarray]:
         """Fresh ``(values, ends)`` arrays for the results of every sub-env (unfilled: as
@@ -426,25 +438,28 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         """The step keys of every sub-env from the results ``values`` and ``ends``, with all-True
         masks; the rewards and ``(terminated, truncated, done)``.
 
-        Every value is a row of the two fresh arrays the core filled, and the masks are one
-        fresh array shared by every key: a few allocations a step whatever N.
+        Every value is a row of the two fresh arrays the core filled (taken by one
+        ``itemgetter`` call per array, the cheapest way to many views), and the masks are one fresh
+        array shared by every key: a few allocations a step whatever N.
         """
-        row, end = list(values), list(ends)  # (the rows as views, in one call each)
+        (reward, progress, cross_track, danger, collision, success, clearance, cost, cross,
+         time_, along) = _VALUE_ROWS(values)  # fmt: skip
+        terminated, truncated, is_success, is_collision, done = _END_ROWS(ends)
         every = self._everyone.copy()
         rewards = {
-            "progress": row[L.R_PROGRESS], "cross_track": row[L.R_CROSS_TRACK],
-            "danger": row[L.R_DANGER], "collision": row[L.R_COLLISION],
-            "success": row[L.R_SUCCESS],
+            "progress": progress, "cross_track": cross_track, "danger": danger,
+            "collision": collision, "success": success,
+            "_progress": every, "_cross_track": every, "_danger": every,
+            "_collision": every, "_success": every,
         }  # fmt: skip
-        rewards.update(dict.fromkeys(_MASKED_REWARDS, every))
         infos = {
-            "is_success": end[L.SUCCESS], "collision": end[L.COLLISION], "cost": row[L.COST],
-            "clearance": row[L.CLEARANCE], "cross_track_error": row[G_CROSS],
-            "progress": row[G_PROGRESS], "time": row[G_TIME], "rewards": rewards,
+            "is_success": is_success, "collision": is_collision, "cost": cost,
+            "clearance": clearance, "cross_track_error": cross, "progress": along,
+            "time": time_, "rewards": rewards,
+            "_is_success": every, "_collision": every, "_cost": every, "_clearance": every,
+            "_cross_track_error": every, "_progress": every, "_time": every, "_rewards": every,
         }  # fmt: skip
-        infos.update(dict.fromkeys(_MASKED_KEYS, every))
-        terminated, truncated, done = end[L.TERMINATED], end[L.TRUNCATED], end[4]
-        return infos, row[L.REWARD], (terminated, truncated, done)
+        return infos, reward, (terminated, truncated, done)
 
     def _reset_infos(self, episodes: np.ndarray) -> dict:
         """``path``, ``scenario`` and ``oversize`` (object arrays) of the sub-envs that reset, with
