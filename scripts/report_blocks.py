@@ -193,8 +193,9 @@ def speed_table(bench: dict) -> str:
             "SB3 PPO, 64 envs, batched adapter / DummyVecEnv",
             f"{ppo['VisionAvoid-v0_batched_64']:,.0f} / {ppo['VisionAvoid-v0_dummy_64']:,.0f}",
             f"{ppo['batched_speedup_64']:.2f}",
-            f">= 2: {met(ppo['batched_speedup_64'], 2)}",
+            f">= 2: {met(ppo['batched_speedup_64'], 2)}" + _ppo_bound(ppo),
         ),
+        *_ppo_collection_rows(ppo),
         (
             "peak memory, 1024 envs (above the imports)",
             f"{memory['peak_rss_mb']:.0f} MB ({memory['growth_mb']:.0f} MB)",
@@ -232,6 +233,34 @@ def speed_table(bench: dict) -> str:
         f"cores{machine}, numpy {bench['numpy']}, gymnasium {bench['gymnasium']}); ratios are "
         "paired within rounds.\n\n" + "\n".join(lines) + f"\n{SPEED_END}"
     )
+
+
+def _ppo_bound(ppo: dict) -> str:
+    """What PPO's update allows the batched/DummyVecEnv ratio at 64 envs, where the bench measured
+    the phases (results from before it did have none)."""
+    if "batched_speedup_bound_64" not in ppo:
+        return ""
+    return f" (at most {ppo['batched_speedup_bound_64']:.2f} with the bench's PPO settings)"
+
+
+def _ppo_collection_rows(ppo: dict) -> list[tuple[str, ...]]:
+    """The rollout collection alone at 64 envs (timesteps over the seconds in SB3's
+    ``collect_rollouts``), batched adapter against DummyVecEnv, where the bench measured it."""
+    if "seconds_per_run" not in ppo:
+        return []
+    seconds = ppo["seconds_per_run"]
+    batched, dummy = (
+        ppo["timesteps"] / seconds[f"VisionAvoid-v0_{vec}_64"]["collect_rollouts"]
+        for vec in ("batched", "dummy")
+    )
+    return [
+        (
+            "SB3 PPO, 64 envs, rollout collection alone, batched adapter / DummyVecEnv",
+            f"{batched:,.0f} / {dummy:,.0f} timesteps/s",
+            f"{ppo['batched_collect_speedup_64']:.2f}",
+            "",
+        )
+    ]
 
 
 def fault_campaign_block(runs: dict[str, dict]) -> str:

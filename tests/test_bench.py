@@ -96,3 +96,37 @@ def test_a_fresh_numba_cache_dir_compiles_then_loads():
         cold, _ = benchmark._first_step_s(cache)
         warm, _ = benchmark._first_step_s(cache)
     assert warm < cold
+
+
+def test_ppo_phases_pair_the_64_env_runs_by_round():
+    def calls(*rounds):  # (learn, collect_rollouts, train) per call, the warm-up's first
+        return [dict(zip(("learn", "collect_rollouts", "train"), r, strict=True)) for r in rounds]
+
+    phases = {
+        "VisionAvoid-v0_dummy_64": calls((9.0, 9.0, 9.0), (0.7, 0.3, 0.4), (1.4, 0.6, 0.8)),
+        "VisionAvoid-v0_batched_64": calls((9.0, 9.0, 9.0), (0.5, 0.1, 0.4), (1.2, 0.3, 0.8)),
+    }
+    result = benchmark.ppo_phases(phases)
+    assert result["seconds_per_run"]["VisionAvoid-v0_dummy_64"] == pytest.approx(
+        {"learn": 1.05, "collect_rollouts": 0.45, "train": 0.6}  # the warm-up left out
+    )
+    # Paired by round: the median of 3 and 2 (collection), of 1.75 and 1.75 (the bound).
+    assert result["batched_collect_speedup_64"] == pytest.approx(2.5)
+    assert result["batched_speedup_bound_64"] == pytest.approx(1.75)
+
+
+def test_a_ppo_run_times_its_collection_and_update():
+    from stable_baselines3.common.env_util import make_vec_env
+
+    phases = []
+    run = benchmark._ppo_run(
+        lambda: make_vec_env("Pendulum-v1", n_envs=2, seed=0),
+        "MlpPolicy",
+        256,
+        {"n_steps": 64, "batch_size": 64, "n_epochs": 1},
+        phases,
+    )
+    assert run() > 0.0
+    (spent,) = phases
+    assert spent["collect_rollouts"] > 0.0 and spent["train"] > 0.0  # learn called both
+    assert spent["collect_rollouts"] + spent["train"] < spent["learn"]

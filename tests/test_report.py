@@ -151,3 +151,17 @@ def test_the_compute_per_frame_block_renders_ratios_and_the_action_difference(re
     assert "(the same decisions)" not in report.act_time_block(
         paired, result([0.5], [0.2], [0.1], 0.3)
     )
+
+
+def test_the_speed_table_shows_ppo_collection_and_bound_where_measured(report):
+    bench = json.loads(report.BENCH_RESULT.read_text())
+    assert "collection alone" not in report.speed_table(bench)  # (measured before the phases)
+    ppo = bench["ppo"]
+    ppo["seconds_per_run"] = {
+        "VisionAvoid-v0_batched_64": {"collect_rollouts": 0.1},
+        "VisionAvoid-v0_dummy_64": {"collect_rollouts": 0.4},
+    }
+    ppo.update(timesteps=8192, batched_collect_speedup_64=3.9, batched_speedup_bound_64=1.71)
+    table = report.speed_table(bench)
+    assert "| 81,920 / 20,480 timesteps/s | 3.90 |" in table
+    assert "(at most 1.71 with the bench's PPO settings)" in table

@@ -20,7 +20,10 @@ Sections (each a function below; the JSON has one entry per section):
    (``MlpPolicy``, a Box observation) versus ``VisionAvoid-v0`` (``MultiInputPolicy``: SB3's
    ``CombinedExtractor`` flattens each key of the Dict observation and concatenates them, then the
    same MLP), both on ``DummyVecEnv``; then ``VisionAvoid-v0`` with 64 envs on ``DummyVecEnv``
-   versus the batched adapter (:mod:`baselines.training.sb3_vec`);
+   versus the batched adapter (:mod:`baselines.training.sb3_vec`); each run's seconds split into
+   rollout collection and PPO's update (SB3's ``collect_rollouts`` and ``train``, timed by
+   wrapping the model's methods), which shows how far the batched adapter can go: its
+   collection-only speedup, and the bound that PPO's update puts on the whole training's;
 5. ``memory``: peak memory of a 1024-env vector env, measured in a fresh subprocess;
 6. ``compile``: the first ``gym.make`` + ``reset`` + ``step`` in a fresh process, with a cold
    numba cache (an empty ``NUMBA_CACHE_DIR``) and a warm one.
@@ -220,9 +223,11 @@ def _print_vector(r: dict) -> None:
 
 
 # ---------------------------------------------------------------------------------- 4. PPO
-def _ppo_run(make_env, policy: str, timesteps: int, ppo_kwargs: dict):
+def _ppo_run(make_env, policy: str, timesteps: int, ppo_kwargs: dict, phases: list):
     """A callable timing SB3 PPO timesteps/s (``learn`` wall time) of a fresh model on
-    ``make_env()``."""
+    ``make_env()``; each call appends to ``phases`` the seconds of ``learn``, and of them in
+    rollout collection (``collect_rollouts``) and in PPO's update (``train``), both timed by
+    wrapping the model's bound methods."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.logger import Logger
 
@@ -231,13 +236,53 @@ def _ppo_run(make_env, policy: str, timesteps: int, ppo_kwargs: dict):
         model = PPO(policy, env, seed=0, device="cpu", **ppo_kwargs)
         # No output: SB3's default logger would make an empty /tmp/SB3-<date> folder per run.
         model.set_logger(Logger(folder=None, output_formats=[]))
+        spent = {"collect_rollouts": 0.0, "train": 0.0}
+        for name in spent:  # (learn calls them through the instance: these shadow the methods)
+            setattr(model, name, _timed(getattr(model, name), spent, name))
         t0 = time.perf_counter()
         model.learn(timesteps)
         elapsed = time.perf_counter() - t0
         env.close()
+        phases.append({"learn": elapsed, **spent})
         return timesteps / elapsed
 
     return run
+
+
+def _timed(method, spent: dict, name: str):
+    """``method`` adding its wall time to ``spent[name]``."""
+
+    def timed(*args, **kwargs):
+        t0 = time.perf_counter()
+        result = method(*args, **kwargs)
+        spent[name] += time.perf_counter() - t0
+        return result
+
+    return timed
+
+
+def ppo_phases(phases: dict) -> dict:
+    """From each PPO run's ``phases`` (key -> one dict per call, the warm-up round's first, as
+    :func:`_ppo_run` appends them): the median seconds per run of ``learn`` and of its two phases;
+    at 64 envs the collection-only speedup of the batched adapter over DummyVecEnv, and the most
+    its whole-training speedup could be if its collection took no time (DummyVecEnv's ``learn``
+    over the batched run's update, which the adapter does not change), each paired by round."""
+    timed = {key: calls[1:] for key, calls in phases.items()}
+    seconds = {
+        key: {name: statistics.median(c[name] for c in calls) for name in calls[0]}
+        for key, calls in timed.items()
+    }
+    dummy, batched = timed["VisionAvoid-v0_dummy_64"], timed["VisionAvoid-v0_batched_64"]
+    return {
+        "seconds_per_run": seconds,
+        "batched_collect_speedup_64": statistics.median(
+            d["collect_rollouts"] / b["collect_rollouts"]
+            for d, b in zip(dummy, batched, strict=True)
+        ),
+        "batched_speedup_bound_64": statistics.median(
+            d["learn"] / b["train"] for d, b in zip(dummy, batched, strict=True)
+        ),
+    }
 
 
 class _DictObservation(gym.ObservationWrapper):
@@ -314,7 +359,7 @@ def ppo(quick: bool, repeats: int) -> dict:
     torch.set_num_threads(1)
     timesteps = 2_048 if quick else 8_192
     out = {"timesteps": timesteps, "batch_size": 256, "n_epochs": 4, "net_arch": "64-64"}
-    runs = {}
+    runs, phases = {}, {}
     for key, (_, env_id, policy, vec, n) in PPO_RUNS.items():
         if vec == "batched":
             make = lambda env_id=env_id, n=n: make_batched_vec_env(env_id, n_envs=n, seed=0)  # noqa: E731
@@ -323,7 +368,8 @@ def ppo(quick: bool, repeats: int) -> dict:
                 env_id, n_envs=n, seed=0, vec_env_cls=DummyVecEnv
             )
         kwargs = {"n_steps": 1024 // n, "batch_size": 256, "n_epochs": 4}
-        runs[key] = _ppo_run(make, policy, timesteps, kwargs)
+        phases[key] = []
+        runs[key] = _ppo_run(make, policy, timesteps, kwargs, phases[key])
     rates = interleaved_rates(runs, repeats)  # the runs take turns: ratios are paired by round
     out.update({key: statistics.median(values) for key, values in rates.items()})
     for name, ours, peer in (
@@ -333,15 +379,23 @@ def ppo(quick: bool, repeats: int) -> dict:
         ("batched_speedup_64", "VisionAvoid-v0_batched_64", "VisionAvoid-v0_dummy_64"),
     ):
         out[name] = paired_ratio(rates[ours], rates[peer])
+    out.update(ppo_phases(phases))
     return out
 
 
 def _print_ppo(r: dict) -> None:
     print("\n### 4. SB3 PPO timesteps/s (one torch thread)\n")
-    print("| env | policy | vec env | timesteps/s |\n|---|---|---|---:|")
+    print(
+        "| env | policy | vec env | timesteps/s | s per run | of it collecting rollouts "
+        "| of it in the update |\n|---|---|---|---:|---:|---:|---:|"
+    )
     for key, (label, _, policy, vec, n) in PPO_RUNS.items():
         kind = "DummyVecEnv" if vec == "dummy" else "batched adapter"
-        print(f"| {label} | {policy} | {kind} x {n} | {r[key]:,.0f} |")
+        s = r["seconds_per_run"][key]
+        print(
+            f"| {label} | {policy} | {kind} x {n} | {r[key]:,.0f} | {s['learn']:.2f} | "
+            f"{s['collect_rollouts']:.2f} | {s['train']:.2f} |"
+        )
     print(
         f"\nratio VisionAvoid / Pendulum = {r['ratio']:.3f} (target >= 0.8); like for like "
         f"(both Dict observations, MultiInputPolicy) {r['ratio_like_for_like']:.3f}; VisionAvoid "
@@ -350,6 +404,12 @@ def _print_ppo(r: dict) -> None:
         f"hyperparameters throughout: 1024 env steps per update (n_steps = 1024 / n_envs), "
         f"batch {r['batch_size']}, {r['n_epochs']} epochs, SB3's default {r['net_arch']} MLP, "
         f"{r['timesteps']} timesteps per run."
+    )
+    print(
+        f"At 64 envs the batched adapter collects rollouts {r['batched_collect_speedup_64']:.2f}x "
+        f"as fast as DummyVecEnv; PPO's update is the same for both, so with these settings the "
+        f"whole training could be at most {r['batched_speedup_bound_64']:.2f}x as fast even if "
+        f"collecting took no time (DummyVecEnv's seconds per run over the batched run's update)."
     )
 
 
