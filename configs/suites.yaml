@@ -75,7 +75,7 @@ suites:
     env:
       scenario: {oversize_probability: 0.5, oversize_factor: 1.5}
 
-  # Difficulty levels (also registered as env ids VisionAvoid-Level<k>-v0 by vision_avoid_env, from
+  # Difficulty levels (also registered as env ids VisionAvoid-Level<k>-v1 by vision_avoid_env, from
   # these entries). Each combines the factors that make perception and planning hard: obstacle count
   # and gaps, path curvature, noise, bursty drop-out, obstacles above L_max, and the field of view,
   # the level's hardness factor, set by scripts/calibrate_levels.py so that the reference agent's

@@ -59,7 +59,7 @@ CAMERAS = (
 )
 #: Shorter episodes than the default, so the fixture stays small.
 TASK = {"time_limit_factor": 1.6, "corridor": 4.0}
-IDS = ("VisionAvoid-v0", "VisionAvoidPaper-v0")
+IDS = ("VisionAvoid-v1", "VisionAvoidPaper-v1")
 RANDOM_EPISODES = 224
 REFERENCE_EPISODES = 50
 OBS_EVERY = 4

@@ -157,41 +157,41 @@ def speed_table(bench: dict) -> str:
     rows = [
         (
             "single env via `gym.make` / Pendulum-v1",
-            f"{single['VisionAvoid-v0']['steps_per_s']:,.0f} / "
+            f"{single['VisionAvoid-v1']['steps_per_s']:,.0f} / "
             f"{single['Pendulum-v1']['steps_per_s']:,.0f} steps/s",
             f"{single['ratio']:.2f}",
             f">= 0.9: {met(single['ratio'], 0.9)}",
         ),
         (
             "vector env N = 1024 / Pendulum-v1 (one thread)",
-            f"{v1024['VisionAvoid-v0_env_steps_per_s']:,.0f} / "
+            f"{v1024['VisionAvoid-v1_env_steps_per_s']:,.0f} / "
             f"{v1024['Pendulum-v1_single_steps_per_s']:,.0f}",
             f"{v1024['x_pendulum_single']:.1f}x",
             f">= 20x: {met(v1024['x_pendulum_single'], 20)}",
         ),
         (
             "vector env N = 1 / single env",
-            f"{v1['VisionAvoid-v0_env_steps_per_s']:,.0f} env-steps/s",
+            f"{v1['VisionAvoid-v1_env_steps_per_s']:,.0f} env-steps/s",
             f"{v1['x_single_env']:.2f}",
             f">= 0.8: {met(v1['x_single_env'], 0.8)}",
         ),
         (
             "one autoreset in the vector env (N = 1024)",
-            f"{v1024['VisionAvoid-v0_us_per_reset']:,.0f} us "
-            f"({v1024['VisionAvoid-v0_resets_per_step']:.2f} per step, "
-            f"{100 * v1024['VisionAvoid-v0_reset_share']:.0f}% of the time)",
+            f"{v1024['VisionAvoid-v1_us_per_reset']:,.0f} us "
+            f"({v1024['VisionAvoid-v1_resets_per_step']:.2f} per step, "
+            f"{100 * v1024['VisionAvoid-v1_reset_share']:.0f}% of the time)",
             "",
-            f"<= 20 us: {met(v1024['VisionAvoid-v0_us_per_reset'], 20, below=True)}",
+            f"<= 20 us: {met(v1024['VisionAvoid-v1_us_per_reset'], 20, below=True)}",
         ),
         (
             "SB3 PPO, 8 envs, DummyVecEnv / Pendulum-v1",
-            f"{ppo['VisionAvoid-v0_dummy']:,.0f} / {ppo['Pendulum-v1_dummy']:,.0f} timesteps/s",
+            f"{ppo['VisionAvoid-v1_dummy']:,.0f} / {ppo['Pendulum-v1_dummy']:,.0f} timesteps/s",
             f"{ppo['ratio']:.2f}",
             f">= 0.8: {met(ppo['ratio'], 0.8)}",
         ),
         (
             "SB3 PPO, 64 envs, batched adapter / DummyVecEnv",
-            f"{ppo['VisionAvoid-v0_batched_64']:,.0f} / {ppo['VisionAvoid-v0_dummy_64']:,.0f}",
+            f"{ppo['VisionAvoid-v1_batched_64']:,.0f} / {ppo['VisionAvoid-v1_dummy_64']:,.0f}",
             f"{ppo['batched_speedup_64']:.2f}",
             f">= 2: {met(ppo['batched_speedup_64'], 2)}" + _ppo_bound(ppo),
         ),
@@ -250,7 +250,7 @@ def _ppo_collection_rows(ppo: dict) -> list[tuple[str, ...]]:
         return []
     seconds = ppo["seconds_per_run"]
     batched, dummy = (
-        ppo["timesteps"] / seconds[f"VisionAvoid-v0_{vec}_64"]["collect_rollouts"]
+        ppo["timesteps"] / seconds[f"VisionAvoid-v1_{vec}_64"]["collect_rollouts"]
         for vec in ("batched", "dummy")
     )
     return [

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -195,7 +196,7 @@ def _model_dir(tmp_path, corrupt: str):
         data = (folder / "model.zip").read_bytes()
         (folder / "model.zip").write_bytes(data[: len(data) // 3])
     elif corrupt == "wrong-env":
-        run = (folder / "run.json").read_text().replace("VisionAvoid-v0", "Pendulum-v1")
+        run = re.sub(r"VisionAvoid-v\d+", "Pendulum-v1", (folder / "run.json").read_text())
         (folder / "run.json").write_text(run)
     return folder
 
@@ -415,7 +416,7 @@ def test_bad_hyperparameters_are_one_line(tmp_path, capsys, entry, message):
     import yaml
 
     config = tmp_path / "hp.yaml"
-    config.write_text(yaml.safe_dump({"VisionAvoid-v0": {**TRAIN_ENTRY, **entry}}))
+    config.write_text(yaml.safe_dump({"VisionAvoid-v1": {**TRAIN_ENTRY, **entry}}))
     args = ["train", "--algo", "ppo", "--config", str(config), "--no-progress", "--vec-env"]
     assert main([*args, "subproc", "--out", str(tmp_path / "run")]) == 2
     line = _cli_error(capsys)
@@ -442,7 +443,7 @@ def test_resume_of_a_damaged_training_is_one_line(tmp_path, capsys, damage):
              "policy_kwargs": "dict(net_arch=[8])",
              "env_kwargs": {"task": {"time_limit_factor": 0.05}}}  # fmt: skip
     config = tmp_path / "hp.yaml"
-    config.write_text(yaml.safe_dump({"VisionAvoid-v0": entry}))
+    config.write_text(yaml.safe_dump({"VisionAvoid-v1": entry}))
     out = tmp_path / "run"
     args = ["train", "--algo", "ppo", "--config", str(config), "--checkpoint-freq", "128"]
     args += ["--eval-freq", "0", "--no-progress", "--out", str(out)]

@@ -37,9 +37,9 @@ def test_quick_single_env_section_writes_json(tmp_path, capsys):
     result = bench_cmd.main(["--quick", "--repeats", "1", "--sections", "1", "--out", str(out)])
     saved = json.loads(out.read_text())
     assert saved["single_env"]["ratio"] == result["single_env"]["ratio"] > 0.0
-    for env_id in ("VisionAvoid-v0", "Pendulum-v1"):
+    for env_id in ("VisionAvoid-v1", "Pendulum-v1"):
         assert saved["single_env"][env_id]["steps_per_s"] > 0.0
-    assert "ratio VisionAvoid-v0 / Pendulum-v1" in capsys.readouterr().out
+    assert "ratio VisionAvoid-v1 / Pendulum-v1" in capsys.readouterr().out
 
 
 def test_bad_repeats_is_a_one_line_error(capsys):
@@ -51,11 +51,11 @@ def test_bad_repeats_is_a_one_line_error(capsys):
 def test_quick_vector_section_counts_autoresets(capsys):
     result = bench_cmd.main(["--quick", "--repeats", "1", "--sections", "2"])["vector_env"]
     assert set(result) == {"1", "8", "64", "1024", "wall_s"}
-    assert result["8"]["VisionAvoid-v0_sync_env_steps_per_s"] > 0.0  # SyncVectorEnv beside it
-    assert "VisionAvoid-v0_sync_env_steps_per_s" not in result["1024"]
+    assert result["8"]["VisionAvoid-v1_sync_env_steps_per_s"] > 0.0  # SyncVectorEnv beside it
+    assert "VisionAvoid-v1_sync_env_steps_per_s" not in result["1024"]
     big = result["1024"]
-    assert big["VisionAvoid-v0_resets_per_step"] > 0.0  # episodes end after the warm-up
-    assert 0.0 < big["VisionAvoid-v0_reset_share"] < 1.0 and big["VisionAvoid-v0_us_per_reset"] > 0
+    assert big["VisionAvoid-v1_resets_per_step"] > 0.0  # episodes end after the warm-up
+    assert 0.0 < big["VisionAvoid-v1_reset_share"] < 1.0 and big["VisionAvoid-v1_us_per_reset"] > 0
     assert big["x_pendulum_single"] > 0.0 and big["Pendulum-v1_single_steps_per_s"] > 0.0
     assert result["1"]["x_single_env"] > 0.0  # N = 1 against the single env, same rounds
     printed = capsys.readouterr().out
@@ -103,11 +103,11 @@ def test_ppo_phases_pair_the_64_env_runs_by_round():
         return [dict(zip(("learn", "collect_rollouts", "train"), r, strict=True)) for r in rounds]
 
     phases = {
-        "VisionAvoid-v0_dummy_64": calls((9.0, 9.0, 9.0), (0.7, 0.3, 0.4), (1.4, 0.6, 0.8)),
-        "VisionAvoid-v0_batched_64": calls((9.0, 9.0, 9.0), (0.5, 0.1, 0.4), (1.2, 0.3, 0.8)),
+        "VisionAvoid-v1_dummy_64": calls((9.0, 9.0, 9.0), (0.7, 0.3, 0.4), (1.4, 0.6, 0.8)),
+        "VisionAvoid-v1_batched_64": calls((9.0, 9.0, 9.0), (0.5, 0.1, 0.4), (1.2, 0.3, 0.8)),
     }
     result = benchmark.ppo_phases(phases)
-    assert result["seconds_per_run"]["VisionAvoid-v0_dummy_64"] == pytest.approx(
+    assert result["seconds_per_run"]["VisionAvoid-v1_dummy_64"] == pytest.approx(
         {"learn": 1.05, "collect_rollouts": 0.45, "train": 0.6}  # the warm-up left out
     )
     # Paired by round: the median of 3 and 2 (collection), of 1.75 and 1.75 (the bound).

@@ -333,7 +333,7 @@ def _obstacles():
 
 def _env_at_origin(centres, radii, **camera):
     """An env whose robot starts at the origin heading +x, among the given obstacles."""
-    env = gym.make("VisionAvoid-v0", camera=camera).unwrapped
+    env = gym.make("VisionAvoid-v1", camera=camera).unwrapped
     scenario = {"waypoints": [(0, 0, 0), (40, 0, 0)], "centres": centres, "radii": radii}
     return env, {"scenario": scenario}
 

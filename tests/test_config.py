@@ -71,10 +71,10 @@ def test_every_parameter_documented_with_unit():
 
 def test_yaml_presets_match_registered_ids():
     assert load_config(f"{CONFIGS}/paper.yaml") == make_config(
-        vision_avoid_env.ENV_IDS["VisionAvoidPaper-v0"]
+        vision_avoid_env.ENV_IDS["VisionAvoidPaper-v1"]
     )
     assert load_config(f"{CONFIGS}/standard.yaml") == make_config(
-        vision_avoid_env.ENV_IDS["VisionAvoid-v0"]
+        vision_avoid_env.ENV_IDS["VisionAvoid-v1"]
     )
     assert load_config(f"{CONFIGS}/paper.yaml") != EnvConfig()
 

@@ -19,7 +19,7 @@ import pytest
 import vision_avoid_env  # noqa: F401  (registers the ids)
 
 FIXTURE = FilePath(__file__).parent / "fixtures" / "core_rollouts.npz"
-IDS = ("VisionAvoid-v0", "VisionAvoidPaper-v0")
+IDS = ("VisionAvoid-v1", "VisionAvoidPaper-v1")
 #: Every how many episodes one is replayed (all of them by default; the plain-Python run, which
 #: is slower, sets it through the environment).
 EVERY = int(os.environ.get("CORE_FIXTURE_EVERY", "1"))

@@ -256,7 +256,7 @@ def test_danger_radius_policies():
 
 
 def test_ekf_agent_runs_a_sec4_episode_without_nan():
-    env = gym.make("VisionAvoidPaper-v0")
+    env = gym.make("VisionAvoidPaper-v1")
     policy = make_agent("ekf", env.unwrapped.config)
     reference = make_agent("reference", env.unwrapped.config)
     obs, info = env.reset(seed=3)

@@ -31,15 +31,15 @@ def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id):
 
 
 def test_overrides_apply_and_bad_ones_fail():
-    env = gym.make("VisionAvoid-v0", camera={"fov_deg": 60, "noise": {"level": 0.05}})
+    env = gym.make("VisionAvoid-v1", camera={"fov_deg": 60, "noise": {"level": 0.05}})
     assert env.unwrapped.config.camera.fov_deg == 60.0
     assert env.unwrapped.config.camera.noise.level == 0.05
     with pytest.raises(ConfigError, match="camera.fov"):
-        gym.make("VisionAvoid-v0", camera={"fov": 60})
+        gym.make("VisionAvoid-v1", camera={"fov": 60})
 
 
 def test_reset_gives_path_and_observation_hides_range():
-    env = gym.make("VisionAvoidPaper-v0")
+    env = gym.make("VisionAvoidPaper-v1")
     obs, info = env.reset(seed=0)
     assert isinstance(info["path"], Path)
     assert set(obs) == {"camera", "ego", "path"}
@@ -54,7 +54,7 @@ def test_privileged_truth_is_read_only_and_copies_for_free():
     import copy
     import pickle
 
-    env = gym.make("VisionAvoidPaper-v0")
+    env = gym.make("VisionAvoidPaper-v1")
     env.reset(seed=0)
     priv = env.step(np.zeros(2, dtype=np.float32))[4]["privileged"]
     assert copy.deepcopy(priv) is priv and copy.copy(priv) is priv
@@ -71,7 +71,7 @@ def test_privileged_truth_is_read_only_and_copies_for_free():
 def test_reward_terms_are_a_read_only_dict_that_sums_to_the_reward():
     import copy
 
-    env = gym.make("VisionAvoid-v0")
+    env = gym.make("VisionAvoid-v1")
     env.reset(seed=1)
     _, reward, _, _, info = env.step(np.array([0.5, 0.1], dtype=np.float32))
     terms = info["rewards"]
@@ -82,7 +82,7 @@ def test_reward_terms_are_a_read_only_dict_that_sums_to_the_reward():
 
 
 def test_observations_are_fresh_arrays():
-    env = gym.make("VisionAvoid-v0")
+    env = gym.make("VisionAvoid-v1")
     obs0, _ = env.reset(seed=1)
     obs1, *_ = env.step(np.zeros(2, dtype=np.float32))
     for key in obs0:
@@ -90,7 +90,7 @@ def test_observations_are_fresh_arrays():
 
 
 def test_nan_action_raises_and_leaves_state():
-    env = gym.make("VisionAvoid-v0").unwrapped
+    env = gym.make("VisionAvoid-v1").unwrapped
     env.reset(seed=2)
     before = (env.pose, env.time)
     for bad in ([np.nan, 0.0], [0.0, np.inf]):
@@ -102,7 +102,7 @@ def test_nan_action_raises_and_leaves_state():
 
 
 def test_out_of_range_actions_are_clipped():
-    a, b = gym.make("VisionAvoid-v0").unwrapped, gym.make("VisionAvoid-v0").unwrapped
+    a, b = gym.make("VisionAvoid-v1").unwrapped, gym.make("VisionAvoid-v1").unwrapped
     a.reset(seed=3)
     b.reset(seed=3)
     oa, *_ = a.step(np.array([5.0, -9.0]))
@@ -113,7 +113,7 @@ def test_out_of_range_actions_are_clipped():
 
 
 def test_reward_terms_sum_and_success():
-    env = gym.make("VisionAvoid-v0").unwrapped
+    env = gym.make("VisionAvoid-v1").unwrapped
     obs, info = env.reset(seed=0, options={"scenario": FAR})
     total = 0.0
     while True:
@@ -130,7 +130,7 @@ def test_reward_terms_sum_and_success():
 
 
 def test_collision_terminates_with_penalty_and_cost_counts_danger_time():
-    env = gym.make("VisionAvoidPaper-v0").unwrapped
+    env = gym.make("VisionAvoidPaper-v1").unwrapped
     env.reset(seed=0)
     cost_steps, info, terminated = 0, {}, False
     while not terminated:
@@ -146,7 +146,7 @@ def test_collision_terminates_with_penalty_and_cost_counts_danger_time():
 
 
 def test_corridor_truncates():
-    env = gym.make("VisionAvoid-v0", task={"corridor": 2.0}).unwrapped
+    env = gym.make("VisionAvoid-v1", task={"corridor": 2.0}).unwrapped
     env.reset(seed=0, options={"scenario": FAR})
     truncated = False
     for _ in range(200):
@@ -157,7 +157,7 @@ def test_corridor_truncates():
 
 
 def test_reset_option_errors():
-    env = gym.make("VisionAvoid-v0")
+    env = gym.make("VisionAvoid-v1")
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"scenery": 1})
     with pytest.raises(ValueError, match=r"unknown scenario key\(s\) \['radius'\]"):
@@ -207,7 +207,7 @@ def test_bit_identical_across_processes(env_id):
 
 
 def test_renders_headless_rgb_array():
-    env = gym.make("VisionAvoidPaper-v0", render_mode="rgb_array")
+    env = gym.make("VisionAvoidPaper-v1", render_mode="rgb_array")
     env.reset(seed=0)
     for _ in range(40):
         env.step(np.array([0.0, 0.0]))
@@ -254,18 +254,18 @@ def test_save_and_restore_continue_bit_for_bit(env_id):
 
 
 def test_start_pose_heading_is_wrapped_at_reset():
-    env = gym.make("VisionAvoid-v0")
+    env = gym.make("VisionAvoid-v1")
     obs, info = env.reset(seed=0, options={"start_pose": (3.0, 2.0, 4.0)})
     wrapped = 4.0 - 2.0 * np.pi
     assert obs["ego"][2] == pytest.approx(wrapped, abs=1e-6)
     assert info["privileged"]["pose"][2] == pytest.approx(wrapped, abs=1e-12)
-    vec = gym.make_vec("VisionAvoid-v0", num_envs=2)
+    vec = gym.make_vec("VisionAvoid-v1", num_envs=2)
     obs, _ = vec.reset(seed=0, options={"start_pose": (3.0, 2.0, 4.0)})
     np.testing.assert_allclose(obs["ego"][:, 2], wrapped, atol=1e-6)
 
 
 def test_a_refused_action_draws_nothing_even_when_a_random_block_is_due():
-    env = gym.make("VisionAvoid-v0").unwrapped
+    env = gym.make("VisionAvoid-v1").unwrapped
     env.reset(seed=4)
     rest = np.array([-1.0, 0.0], dtype=np.float32)
     for _ in range(FRAMES_PER_DRAW - 1):  # the reset's frame and these use up the first block

@@ -20,8 +20,8 @@ from vision_avoid_env.scenarios import paper_scenario, procedural_scenario
 CUSP = [(0.0, 0.0, 0.0), (20.0, 0.0, math.pi)]  # out to x = 22.55 and back, a pi heading jump
 
 
-def test_a_cusped_path_is_refused_with_where_its_heading_jumps():
-    with pytest.raises(ValueError, match=r"cusp \(its heading jumps by 180 deg at s = 22\.5"):
+def test_a_cusped_path_is_refused():
+    with pytest.raises(ValueError, match=r"cusp \(its tangent vanishes or reverses\)"):
         Path.from_waypoints(CUSP)
     env = VisionAvoidEnv()
     with pytest.raises(ValueError, match="cusp"):
@@ -36,7 +36,7 @@ def test_sharp_but_smooth_paths_still_pass_the_cusp_check():
     assert paper_scenario().path.length > 32.0
 
 
-@pytest.mark.parametrize("env_id", ["VisionAvoid-v0", "VisionAvoidPaper-v0"])
+@pytest.mark.parametrize("env_id", ["VisionAvoid-v1", "VisionAvoidPaper-v1"])
 def test_a_start_pose_on_an_obstacle_is_refused(env_id):
     env = gym.make(env_id)
     env.reset(seed=3)
@@ -75,7 +75,7 @@ def test_the_procedural_scenarios_pass_the_custom_scenario_checks():
 def test_the_time_limit_is_the_envs_own_whatever_dt():
     """With ``dt = 1 ms`` a fixed step count (Gymnasium's ``TimeLimit`` of 20,000 steps) cut a
     60 m path at 20 s of its 180 s; now the env truncates at its own time limit."""
-    env = gym.make("VisionAvoidPaper-v0", dt=0.001, task={"time_limit_factor": 0.7})
+    env = gym.make("VisionAvoidPaper-v1", dt=0.001, task={"time_limit_factor": 0.7})
     _, info = env.reset(seed=0)
     limit = 0.7 * info["path"].length / env.unwrapped.config.robot.nominal_speed
     assert limit / 0.001 > 20_000
@@ -106,7 +106,7 @@ def test_the_step_count_and_the_time_travel_with_a_snapshot():
         other.step(action)
 
 
-@pytest.mark.parametrize("env_id", ["VisionAvoid-v0", "VisionAvoidPaper-v0"])
+@pytest.mark.parametrize("env_id", ["VisionAvoid-v1", "VisionAvoidPaper-v1"])
 def test_stepping_after_the_end_raises_until_reset(env_id):
     env = gym.make(env_id, task={"time_limit_factor": 0.01})
     env.reset(seed=1)
@@ -182,19 +182,19 @@ def test_numpy_scalars_are_config_values():
 
 
 def test_make_takes_a_config_preset_name_or_path(tmp_path):
-    assert gym.make("VisionAvoid-v0", config="paper").unwrapped.config.scenario.kind == "paper"
+    assert gym.make("VisionAvoid-v1", config="paper").unwrapped.config.scenario.kind == "paper"
     yaml_file = tmp_path / "mine.yaml"
     yaml_file.write_text("camera:\n  fov_deg: 70\n")
     for given in (yaml_file, str(yaml_file)):
-        assert gym.make("VisionAvoid-v0", config=given).unwrapped.config.camera.fov_deg == 70.0
+        assert gym.make("VisionAvoid-v1", config=given).unwrapped.config.camera.fov_deg == 70.0
     with pytest.raises(ConfigError, match="cannot read config file 'nothing.yaml'"):
-        gym.make("VisionAvoid-v0", config="nothing.yaml")
+        gym.make("VisionAvoid-v1", config="nothing.yaml")
     with pytest.raises(ConfigError, match="config must be an EnvConfig, a mapping.*got int"):
-        gym.make("VisionAvoid-v0", config=3)
+        gym.make("VisionAvoid-v1", config=3)
 
 
 def test_an_env_copies_and_pickles_after_render():
-    env = gym.make("VisionAvoidPaper-v0", render_mode="rgb_array")
+    env = gym.make("VisionAvoidPaper-v1", render_mode="rgb_array")
     env.reset(seed=0)
     env.step(np.array([1.0, 0.0], dtype=np.float32))
     frame = env.render()
@@ -219,11 +219,11 @@ def test_set_state_readies_a_never_reset_make_env():
     """``gym.make`` adds no wrapper with an episode state of its own (no OrderEnforcing, no passive
     checker, which wants a reset through it before its first step), so a snapshot restored into a
     never-reset env with the default wrappers steps at once."""
-    source = gym.make("VisionAvoidPaper-v0")
+    source = gym.make("VisionAvoidPaper-v1")
     source.reset(seed=0)
     snapshot = source.unwrapped.get_state()
     expected = source.step(np.array([1.0, 0.0], dtype=np.float32))
-    env = gym.make("VisionAvoidPaper-v0")
+    env = gym.make("VisionAvoidPaper-v1")
     env.unwrapped.set_state(snapshot)
     got = env.step(np.array([1.0, 0.0], dtype=np.float32))
     assert data_equivalence(got, expected, exact=True)
@@ -268,13 +268,13 @@ def test_reset_with_a_state_option_continues_a_snapshot_through_every_wrapper():
     """A wrapper with an episode state of its own (here Gymnasium's passive checker, asked for)
     wants its own reset before a first step; a reset that restores the snapshot satisfies it, and
     the episode continues bit for bit."""
-    source = gym.make("VisionAvoidPaper-v0")
+    source = gym.make("VisionAvoidPaper-v1")
     source.reset(seed=0)
     action = np.array([1.0, 0.2], dtype=np.float32)
     for _ in range(3):
         source.step(action)
     snapshot = source.unwrapped.get_state()
-    env = gym.make("VisionAvoidPaper-v0", disable_env_checker=False)  # never reset
+    env = gym.make("VisionAvoidPaper-v1", disable_env_checker=False)  # never reset
     obs, info = env.reset(options={"state": snapshot})
     assert info["time"] == pytest.approx(3 * env.unwrapped.dt) and info["path"] is not None
     assert env.observation_space.contains(obs)

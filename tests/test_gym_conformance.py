@@ -77,7 +77,7 @@ def test_env_determinism_rollout(env_id):
 def test_a_rollout_with_a_short_time_limit_crosses_episode_ends():
     """The determinism rollout above, with episodes short enough that it resets several times."""
     kwargs = {"task": {"time_limit_factor": 0.02}}
-    env_a, env_b = gym.make("VisionAvoid-v0", **kwargs), gym.make("VisionAvoid-v0", **kwargs)
+    env_a, env_b = gym.make("VisionAvoid-v1", **kwargs), gym.make("VisionAvoid-v1", **kwargs)
     env_a.action_space.seed(SEED)
     env_a.reset(seed=SEED)
     env_b.reset(seed=SEED)
@@ -121,8 +121,8 @@ def test_environments_match(env_id):
 def test_environments_of_other_configs_do_not_match():
     with pytest.raises(AssertionError):
         check_environments_match(
-            gym.make("VisionAvoid-v0"),
-            gym.make("VisionAvoid-v0", robot={"v_max": 1.5}),
+            gym.make("VisionAvoid-v1"),
+            gym.make("VisionAvoid-v1", robot={"v_max": 1.5}),
             num_steps=NUM_STEPS,
             seed=SEED,
         )
@@ -179,7 +179,7 @@ def _wrapper_chain(env):
 
 
 # ---- the vector env (Gymnasium's tests/vector) -----------------------------------------------------
-VECTOR_ID = "VisionAvoid-v0"
+VECTOR_ID = "VisionAvoid-v1"
 N_SUB = 3
 #: Short episodes, so that every rollout below crosses several episode ends.
 SHORT = {"task": {"time_limit_factor": 0.02}}

@@ -39,7 +39,7 @@ def test_reset_infos_of_identically_seeded_envs_are_data_equivalent(env_id):
     assert isinstance(info_1["path"], Path)
     assert data_equivalence(obs_1, obs_2)
     assert data_equivalence(info_1, info_2)
-    if env_id == "VisionAvoid-v0":  # procedural: another seed draws another path
+    if env_id == "VisionAvoid-v1":  # procedural: another seed draws another path
         _, info_3 = second.reset(seed=4)
         assert not data_equivalence(info_1["path"], info_3["path"])
 
@@ -57,7 +57,7 @@ def test_forked_async_workers_die_on_terminate_after_a_render():
         import vision_avoid_env
 
         def make():
-            return gym.make("VisionAvoid-v0", render_mode="rgb_array")
+            return gym.make("VisionAvoid-v1", render_mode="rgb_array")
 
         env = make()
         env.reset(seed=0)

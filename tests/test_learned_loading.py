@@ -43,7 +43,7 @@ def run_dir(tmp_path_factory):
         "policy_kwargs": "dict(net_arch=[8])",
     }
     config = root / "ppo.yaml"
-    config.write_text(yaml.safe_dump({"VisionAvoid-v0": entry}))
+    config.write_text(yaml.safe_dump({"VisionAvoid-v1": entry}))
     settings = TrainSettings(
         "ppo", config=str(config), eval_freq=128, eval_episodes=1, checkpoint_freq=128
     )

@@ -83,7 +83,7 @@ TINY = {
 def tiny_config(tmp_path: Path, algo: str, n_timesteps=256, **extra) -> str:
     entry = {"n_timesteps": n_timesteps, "env_kwargs": SHORT, **TINY[algo], **extra}
     path = tmp_path / f"{algo}.yaml"
-    path.write_text(yaml.safe_dump({"VisionAvoid-v0": entry}))
+    path.write_text(yaml.safe_dump({"VisionAvoid-v1": entry}))
     return str(path)
 
 
@@ -145,9 +145,9 @@ def test_loaded_policy_acts_exactly_as_the_model_on_the_training_pipeline(tmp_pa
     policy = load_learned_agent(out, make_config(SHORT))
     model = policy.model
 
-    hp = resolve_hyperparams(read_hyperparams(tmp_path / f"{algo}.yaml", "VisionAvoid-v0"))
+    hp = resolve_hyperparams(read_hyperparams(tmp_path / f"{algo}.yaml", "VisionAvoid-v1"))
     venv = VecNormalize.load(
-        str(out / "vecnormalize.pkl"), make_vec_env("VisionAvoid-v0", hp, 1, 0)
+        str(out / "vecnormalize.pkl"), make_vec_env("VisionAvoid-v1", hp, 1, 0)
     )
     venv.training = False
     raw = VisionAvoidEnv(make_config(SHORT))
@@ -324,7 +324,7 @@ def test_resolve_hyperparams_follows_rl_zoo_conventions():
 def test_shipped_hyperparameter_files_resolve_for_both_env_ids(name):
     config = make_config()
     space = VisionAvoidEnv(config).observation_space
-    for env_id in ("VisionAvoid-v0", "VisionAvoidPaper-v0"):
+    for env_id in ("VisionAvoid-v1", "VisionAvoidPaper-v1"):
         hp = resolve_hyperparams(read_hyperparams(CONFIG_DIR / f"{name}.yaml", env_id))
         assert hp.policy.startswith("MultiInput")
         make_transforms([{n: k} for n, k in hp.env_wrapper], config, space)
@@ -342,7 +342,7 @@ def test_rl_zoo_trains_with_the_shipped_ppo_config(tmp_path):
         "--algo",
         "ppo",
         "--env",
-        "VisionAvoid-v0",
+        "VisionAvoid-v1",
         "--gym-packages",
         "vision_avoid_env",
         "-conf",
@@ -363,10 +363,10 @@ def test_rl_zoo_trains_with_the_shipped_ppo_config(tmp_path):
         "1",
     ]
     subprocess.run(cmd, check=True, cwd=root, timeout=600, capture_output=True)
-    run_dir = tmp_path / "ppo" / "VisionAvoid-v0_1"
-    assert (run_dir / "VisionAvoid-v0.zip").is_file()
-    assert (run_dir / "VisionAvoid-v0" / "vecnormalize.pkl").is_file()
-    enjoy = [sys.executable, "-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", "VisionAvoid-v0"]
+    run_dir = tmp_path / "ppo" / "VisionAvoid-v1_1"
+    assert (run_dir / "VisionAvoid-v1.zip").is_file()
+    assert (run_dir / "VisionAvoid-v1" / "vecnormalize.pkl").is_file()
+    enjoy = [sys.executable, "-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", "VisionAvoid-v1"]
     enjoy += ["--gym-packages", "vision_avoid_env", "-f", str(tmp_path), "--exp-id", "1"]
     enjoy += ["-n", "200", "--no-render"]
     subprocess.run(enjoy, check=True, cwd=root, timeout=300, capture_output=True)

@@ -34,7 +34,7 @@ def test_levels_are_suites_and_env_ids_from_one_definition():
     assert set(lc.TARGETS) == {s.name for s in levels}
     for suite in levels:
         env_id = vision_avoid_env.level_env_id(suite.name)
-        assert env_id == f"VisionAvoid-Level{suite.name[-1]}-v0"
+        assert env_id == f"VisionAvoid-Level{suite.name[-1]}-v1"
         assert gym.spec(env_id).kwargs == suite.env
         env = gym.make(env_id)
         assert env.unwrapped.config == suite.env_config()

@@ -9,7 +9,7 @@ from baselines.agents.oracle import OracleAgent
 from baselines.agents.registry import AGENTS, available_agents, make_agent
 
 
-def run(seed, env_id="VisionAvoidPaper-v0", blind=False, record=None):
+def run(seed, env_id="VisionAvoidPaper-v1", blind=False, record=None):
     """One oracle episode; ``blind`` replaces the camera observation by zeros before every act."""
     env = gym.make(env_id)
     policy = make_agent("oracle", env.unwrapped.config)
@@ -31,7 +31,7 @@ def run(seed, env_id="VisionAvoidPaper-v0", blind=False, record=None):
 
 
 def test_registered_as_privileged():
-    config = gym.make("VisionAvoidPaper-v0").unwrapped.config
+    config = gym.make("VisionAvoidPaper-v1").unwrapped.config
     assert isinstance(make_agent("oracle", config), OracleAgent)
     assert AGENTS["oracle"].privileged and "PRIVILEGED" in available_agents()["oracle"]
     builtin = [n for n in AGENTS if not n.startswith("test-")]  # other tests register some
@@ -72,12 +72,12 @@ def test_beliefs_are_the_true_discs_in_range_and_diagnostics_the_truth():
             assert est["z_hat"][j] == priv["range"][slots[j]]
             checked.append(j)
 
-    run(1, env_id="VisionAvoid-v0", record=record)
+    run(1, env_id="VisionAvoid-v1", record=record)
     assert len(checked) > 50
 
 
 def test_refuses_to_act_on_stale_truth():
-    env = gym.make("VisionAvoidPaper-v0")
+    env = gym.make("VisionAvoidPaper-v1")
     policy = make_agent("oracle", env.unwrapped.config)
     obs, info = env.reset(seed=0)
     policy.reset(obs, info)

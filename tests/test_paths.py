@@ -27,13 +27,17 @@ class PathTable:
         self.path, self.table = path, path_table(path.x, path.y, path.psi)[None]  # (one episode)
 
     def track(self, x, y, s):
-        return track(self.table, 0, self.path.x.size - 2, self.path.ds, x, y, s)
+        s, cross, heading, missing = track(
+            self.table, 0, self.path.x.size - 2, self.path.ds, x, y, s
+        )
+        assert missing == -1  # (a whole table)
+        return s, cross, heading
 
     def preview(self, x, y, psi, s, distances):
         out = np.empty((1, 2 * distances.size))
         p = self.path
         args = (p.x.size - 2, p.ds, p.length, x, y, math.cos(psi), math.sin(psi), s, distances)
-        preview(self.table, 0, *args, out, 0)
+        assert preview(self.table, 0, *args, out, 0) == -1
         return out[0]
 
 
@@ -145,6 +149,37 @@ def test_table_points_lie_on_the_quintics_at_uniform_arclength():
     y = np.interp(path.s, s_dense, dense[:, 1])
     assert np.max(np.hypot(path.x - x, path.y - y)) < 1e-5  # labels within 10 um of arclength
     np.testing.assert_allclose(np.unwrap(path.psi), path.psi)  # continuous heading
+    # the heading (interpolated between the arclength nodes) is the tangent's direction
+    tangent = np.arctan2(np.interp(path.s, s_dense, d1[:, 1]), np.interp(path.s, s_dense, d1[:, 0]))
+    assert np.max(np.abs(path.psi - tangent)) < 1e-5
+
+
+def test_a_table_computed_as_the_robot_reads_it_equals_the_path_loaded_whole():
+    """A procedural episode's table is computed sample by sample as the robot reads it; an
+    episode on the same scenario passed whole (its path's samples) moves, tracks, previews and
+    scores the same, bit for bit (the camera's numbers differ: no procedural draw precedes them)."""
+    import gymnasium as gym
+
+    from vision_avoid_env.scenarios import Scenario
+
+    lazy, whole = (gym.make("VisionAvoid-v1").unwrapped for _ in range(2))
+    rng = np.random.default_rng(0)
+    for seed in range(3):
+        _, info = lazy.reset(seed=seed)
+        path = info["path"]  # (its samples computed now, as an agent reading them)
+        whole_path = Path(path.x, path.y, path.psi, path.kappa, path.ds)
+        scenario = Scenario(whole_path, lazy.scenario.centres, lazy.scenario.radii)
+        whole.reset(seed=seed, options={"scenario": scenario})
+        done = False
+        while not done:
+            action = rng.uniform(-1.0, 1.0, 2)
+            a, b = lazy.step(action), whole.step(action)
+            for part in ("ego", "path"):
+                np.testing.assert_array_equal(a[0][part], b[0][part])
+            assert a[1:4] == b[1:4]  # reward, terminated, truncated
+            for key in ("cross_track_error", "progress", "clearance", "rewards"):
+                assert a[4][key] == b[4][key]
+            done = a[2] or a[3]
 
 
 def _offset_track(path, offset, step=0.05):

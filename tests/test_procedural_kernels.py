@@ -1,5 +1,5 @@
-"""The procedural generator's kernels reproduce NumPy's draws and CPython's hypot bit for bit,
-so that a seed's scenario stays that of the pure-Python generator they replaced (-v0)."""
+"""The procedural generator's kernels reproduce NumPy's draws and CPython's hypot bit for bit, and a
+seed's scenario stays the one recorded for the ids' version (-v1)."""
 
 import hashlib
 import math
@@ -123,16 +123,14 @@ def _digest(cfg, seeds):
     return h.hexdigest()
 
 
-#: Digests of the pure-Python generator (before the kernels) over seeds 0..2999: the default
+#: Digests of the generator's scenarios over seeds 0..2999 (the ids' version -v1): the default
 #: config, and one with 0 to 8 obstacles, oversize ones, sharp turns and short chords (retries).
-#: Recorded by running that generator (the tree of git a008f32^) in this venv (NumPy 2.4.6,
-#: x86-64 without AVX-512); the kernels give the same digests. The first recording (a008f32)
-#: came from another venv or machine, on which the same generator gave other last bits (which
-#: float routine differed, NumPy's SIMD loops or libm, is not known): these pin the kernels'
-#: scenarios, equal to the pure-Python generator's where NumPy computes as here.
+#: Recorded with the generator of 2026-12-22 in this venv (NumPy 2.4.6, x86-64 without AVX-512):
+#: another platform may round the last bits of the trigonometry differently (libm or NumPy's SIMD
+#: loops), and then these digests differ.
 RECORDED = {
-    "default": "5ea69d1d42d615af13802d207907323f83e53fe4ac4e899839f37f2691a391a4",
-    "busy": "0cd06069d8182e79994e3e6a6c3c8593e8c543e9cf5db1ea70509f80a7d21eff",
+    "default": "06d3f7b3279be4225bf7bf6c23d295e4c002562bd86315bf83e0029522852c4f",
+    "busy": "2017197432705a3b3826e76560ea82179b99445139e47e2b4f1360828f6aa378",
 }
 BUSY = {
     "n_obstacles_min": 0,
@@ -145,6 +143,6 @@ BUSY = {
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", RECORDED)
-def test_scenarios_of_3000_seeds_are_bit_identical_to_the_pure_python_generator(name):
+def test_scenarios_of_3000_seeds_are_those_recorded(name):
     cfg = make_config(scenario=BUSY) if name == "busy" else make_config()
     assert _digest(cfg, range(3000)) == RECORDED[name]

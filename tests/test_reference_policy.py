@@ -30,7 +30,7 @@ def run_episode(env_id, policy_name, seed, record=None, **env_kwargs):
 
 @pytest.mark.parametrize("seed", range(20))
 def test_sec4_no_collision_deviates_and_returns(seed):
-    policy, info, path, xs = run_episode("VisionAvoidPaper-v0", "reference", seed)
+    policy, info, path, xs = run_episode("VisionAvoidPaper-v1", "reference", seed)
     assert info["is_success"] and not info["collision"]
     events = policy.diagnostics()["events"]
     kinds = [e["kind"] for e in events]
@@ -65,7 +65,7 @@ def test_danger_radius_bounds_the_true_one_at_every_step(danger_radius):
 
     for seed in range(100):
         run_episode(
-            "VisionAvoid-v0",
+            "VisionAvoid-v1",
             f"reference-{danger_radius}",
             1000 + seed,
             record=record,
@@ -76,7 +76,7 @@ def test_danger_radius_bounds_the_true_one_at_every_step(danger_radius):
 
 
 def test_procedural_episodes_succeed():
-    outcomes = [run_episode("VisionAvoid-v0", "reference", seed)[1] for seed in range(10)]
+    outcomes = [run_episode("VisionAvoid-v1", "reference", seed)[1] for seed in range(10)]
     assert sum(i["is_success"] for i in outcomes) >= 9
     assert not any(i["collision"] for i in outcomes)
 

@@ -357,7 +357,7 @@ def _tiny_training(tmp_path, **overrides):
              "batch_size": 64, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[8])",
              "normalize": True, "env_kwargs": {"task": {"time_limit_factor": 0.05}}}  # fmt: skip
     config = tmp_path / "tiny.yaml"
-    config.write_text(yaml.safe_dump({"VisionAvoid-v0": entry}))
+    config.write_text(yaml.safe_dump({"VisionAvoid-v1": entry}))
     options = {"config": str(config), "eval_freq": 0, "checkpoint_freq": 128, **overrides}
     return TrainSettings("ppo", **options)
 
@@ -485,7 +485,7 @@ def test_sigterm_while_the_learner_waits_on_a_subprocess_env_exits_cleanly(tmp_p
     config = Path(settings.config)
     hyperparams = yaml.safe_load(config.read_text())
     stall = {"stall.StallSecondEnv": {"marker": str(marker), "at": 50}}
-    hyperparams["VisionAvoid-v0"]["env_wrapper"] = [stall]
+    hyperparams["VisionAvoid-v1"]["env_wrapper"] = [stall]
     config.write_text(yaml.safe_dump(hyperparams))
     out = tmp_path / "run"
     cmd = cli_train(settings, out)

@@ -158,8 +158,8 @@ def test_the_speed_table_shows_ppo_collection_and_bound_where_measured(report):
     assert "collection alone" not in report.speed_table(bench)  # (measured before the phases)
     ppo = bench["ppo"]
     ppo["seconds_per_run"] = {
-        "VisionAvoid-v0_batched_64": {"collect_rollouts": 0.1},
-        "VisionAvoid-v0_dummy_64": {"collect_rollouts": 0.4},
+        "VisionAvoid-v1_batched_64": {"collect_rollouts": 0.1},
+        "VisionAvoid-v1_dummy_64": {"collect_rollouts": 0.4},
     }
     ppo.update(timesteps=8192, batched_collect_speedup_64=3.9, batched_speedup_bound_64=1.71)
     table = report.speed_table(bench)

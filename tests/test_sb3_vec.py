@@ -17,8 +17,8 @@ SHORT = {"task": {"time_limit_factor": 0.3, "corridor": 3.0}}
 
 def test_steps_like_dummy_vec_env():
     n = 3
-    reference = DummyVecEnv([lambda: gym.make("VisionAvoid-v0", **SHORT) for _ in range(n)])
-    batched = BatchedVecEnv("VisionAvoid-v0", n, **SHORT)
+    reference = DummyVecEnv([lambda: gym.make("VisionAvoid-v1", **SHORT) for _ in range(n)])
+    batched = BatchedVecEnv("VisionAvoid-v1", n, **SHORT)
     assert batched.observation_space == reference.observation_space
     assert batched.action_space == reference.action_space
     reference.seed(7)
@@ -66,9 +66,9 @@ def test_ppo_trains_identically_on_both():
         episodes = [(e["r"], e["l"]) for e in model.ep_info_buffer]
         return before, after, episodes
 
-    dummy = make_vec_env("VisionAvoid-v0", n_envs=2, seed=0, env_kwargs=SHORT)
+    dummy = make_vec_env("VisionAvoid-v1", n_envs=2, seed=0, env_kwargs=SHORT)
     before, after_dummy, episodes_dummy = train(dummy)
-    _, after_batched, episodes_batched = train(make_batched_vec_env("VisionAvoid-v0", 2, 0, SHORT))
+    _, after_batched, episodes_batched = train(make_batched_vec_env("VisionAvoid-v1", 2, 0, SHORT))
     assert not torch.equal(before, after_dummy)  # it trained
     assert torch.equal(after_batched, after_dummy)
     assert len(episodes_dummy) >= 2
@@ -80,7 +80,7 @@ def test_ppo_trains_identically_on_both():
 
 
 def test_vec_env_api():
-    env = make_batched_vec_env("VisionAvoidPaper-v0", 2, seed=3)
+    env = make_batched_vec_env("VisionAvoidPaper-v1", 2, seed=3)
     assert isinstance(env, VecMonitor) and env.num_envs == 2
     batched = env.venv
     assert batched.get_attr("dt") == [0.05, 0.05]

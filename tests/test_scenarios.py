@@ -83,8 +83,8 @@ def test_validate_rejects_bad_layouts():
 
 
 def test_procedural_scenarios_of_a_seed_are_those_recorded():
-    """The scenario of a seed is part of the ids' version (-v0): 50 seeds recorded from the
-    implementation before the compiled core (obstacle count, path length, end pose, obstacles)."""
+    """The scenario of a seed is part of the ids' version (-v1): 50 seeds recorded by
+    ``scripts/record_scenarios.py`` (obstacle count, path length, end pose, obstacles)."""
     from pathlib import Path as FilePath
 
     recorded = np.load(FilePath(__file__).parent / "fixtures" / "procedural_scenarios.npz")

@@ -36,7 +36,7 @@ TINY = {
 
 def tiny_sweep_args(tmp_path: Path, timesteps: int, checkpoint: int, seeds: str) -> list[str]:
     config = tmp_path / "tiny.yaml"
-    config.write_text(yaml.safe_dump({"VisionAvoid-v0": {"n_timesteps": timesteps, **TINY}}))
+    config.write_text(yaml.safe_dump({"VisionAvoid-v1": {"n_timesteps": timesteps, **TINY}}))
     return ["sweep", "--algo", "ppo", "--config", str(config), "--seeds", seeds,
             "--eval-freq", str(checkpoint), "--eval-episodes", "2",
             "--checkpoint-freq", str(checkpoint), "--episodes", "2",

@@ -39,7 +39,7 @@ def settings(tmp_path, algo="ppo", timesteps=448, **overrides):
     if overrides.get("vec_env") == "batched":  # the batched env takes no gym wrappers
         entry.pop("env_wrapper", None)
     config = tmp_path / f"{algo}.yaml"
-    config.write_text(yaml.safe_dump({"VisionAvoid-v0": entry}))
+    config.write_text(yaml.safe_dump({"VisionAvoid-v1": entry}))
     options = {"config": str(config), "eval_freq": 96, "eval_episodes": 2,
                "checkpoint_freq": 128, **overrides}  # fmt: skip
     return training.TrainSettings(algo, **options)

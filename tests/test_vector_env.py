@@ -118,12 +118,12 @@ def test_make_vec_builds_the_batched_env(env_id):
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_reproduces_single_envs_with_autoreset(mode):
-    ended = _run_against_singles("VisionAvoid-v0", 5, 500, mode, **SHORT)
+    ended = _run_against_singles("VisionAvoid-v1", 5, 500, mode, **SHORT)
     assert ended >= 8  # the autoreset path ran many times
 
 
 def test_reproduces_the_paper_scenario():
-    ended = _run_against_singles("VisionAvoidPaper-v0", 3, 300, AutoresetMode.NEXT_STEP, **SHORT)
+    ended = _run_against_singles("VisionAvoidPaper-v1", 3, 300, AutoresetMode.NEXT_STEP, **SHORT)
     assert ended >= 3
 
 
@@ -142,7 +142,7 @@ def test_reproduces_the_paper_scenario():
 def test_reproduces_every_camera_model(camera):
     scenario = {"n_obstacles_min": 0, "n_obstacles_max": 6}  # obstacle counts 0 to 6: padding
     ended = _run_against_singles(
-        "VisionAvoid-v0", 4, 300, AutoresetMode.SAME_STEP, camera=camera, scenario=scenario, **SHORT
+        "VisionAvoid-v1", 4, 300, AutoresetMode.SAME_STEP, camera=camera, scenario=scenario, **SHORT
     )
     assert ended >= 4
 
@@ -154,7 +154,7 @@ def test_reset_options_seeds_and_mask():
         "radii": [1.0] * 5,
     }
     env = VisionAvoidVectorEnv(2, scenario={"n_obstacles_max": 2})
-    single = gym.make("VisionAvoid-v0", scenario={"n_obstacles_max": 2})
+    single = gym.make("VisionAvoid-v1", scenario={"n_obstacles_max": 2})
     obs, _ = env.reset(seed=[5, 9], options={"scenario": crowd})
     single_obs, _ = single.reset(seed=9, options={"scenario": crowd})
     _assert_same_obs({k: v[1] for k, v in obs.items()}, single_obs, "custom reset")
@@ -195,7 +195,7 @@ def test_observations_are_fresh_and_errors_are_clear():
 
 
 def test_max_episode_steps_truncates_like_time_limit():
-    env = gym.make_vec("VisionAvoid-v0", num_envs=2, max_episode_steps=5)
+    env = gym.make_vec("VisionAvoid-v1", num_envs=2, max_episode_steps=5)
     env.reset(seed=0)
     for _ in range(4):
         _, _, terminated, truncated, _ = env.step(np.zeros((2, 2), dtype=np.float32))
@@ -236,7 +236,7 @@ def _leaves(info: dict, prefix: str = "") -> dict:
 def test_step_infos_are_sync_vector_envs_and_fresh():
     """A step's info has SyncVectorEnv's keys, dtypes and masks over the single envs, and none of
     its arrays is one of the previous step's (the values are views of the core's results)."""
-    batched, singles = _pair("VisionAvoid-v0", 2, AutoresetMode.NEXT_STEP)
+    batched, singles = _pair("VisionAvoid-v1", 2, AutoresetMode.NEXT_STEP)
     batched.reset(seed=0)
     singles.reset(seed=0)
     actions = np.zeros((2, 2), dtype=np.float32)

@@ -1,7 +1,7 @@
 """vision_avoid_env: a Gymnasium benchmark of vision-only obstacle avoidance for a wheeled robot.
 
-Importing the package registers ``VisionAvoid-v0`` (procedural scenarios) and ``VisionAvoidPaper-v0``
-(the paper's Sec. IV scenario), and ``VisionAvoid-Level0-v0`` ... ``VisionAvoid-Level3-v0`` (the
+Importing the package registers ``VisionAvoid-v1`` (procedural scenarios) and ``VisionAvoidPaper-v1``
+(the paper's Sec. IV scenario), and ``VisionAvoid-Level0-v1`` ... ``VisionAvoid-Level3-v1`` (the
 difficulty levels, the suites ``level-0`` ... ``level-3``). All accept nested config overrides through
 ``gym.make``, which adds no wrapper (no ``TimeLimit`` of a fixed step count: the env's own time
 limit, in seconds, ends episodes; no ``OrderEnforcing`` or passive checker: the env enforces the
@@ -34,13 +34,13 @@ __all__ = [
 
 #: Registered ids and the config overrides that define them (``configs/env/*.yaml`` mirror these).
 ENV_IDS = {
-    "VisionAvoid-v0": {},
-    "VisionAvoidPaper-v0": {"scenario": {"kind": "paper"}},
+    "VisionAvoid-v1": {},
+    "VisionAvoidPaper-v1": {"scenario": {"kind": "paper"}},
 }
 
 # ---- difficulty levels: one definition, the suites file's ``level-<k>`` entries ----------------------
 #: Suites named ``level-<k>`` in the suites file are the difficulty levels; each is also registered as
-#: ``VisionAvoid-Level<k>-v0`` with that suite's ``env`` overrides (so agents can train on a level).
+#: ``VisionAvoid-Level<k>-v1`` with that suite's ``env`` overrides (so agents can train on a level).
 LEVEL_PREFIX = "level-"
 #: The suites file (in the project's configs folder, :data:`~vision_avoid_env.config.CONFIGS_DIR`),
 #: read here as YAML, so that this package does not import ``baselines``.
@@ -48,8 +48,8 @@ _SUITES_FILE = CONFIGS_DIR / "suites.yaml"
 
 
 def level_env_id(suite_name: str) -> str:
-    """``"level-2"`` -> ``"VisionAvoid-Level2-v0"``."""
-    return f"VisionAvoid-Level{suite_name[len(LEVEL_PREFIX) :]}-v0"
+    """``"level-2"`` -> ``"VisionAvoid-Level2-v1"``."""
+    return f"VisionAvoid-Level{suite_name[len(LEVEL_PREFIX) :]}-v1"
 
 
 def level_env_ids() -> dict[str, dict]:
@@ -66,6 +66,16 @@ def level_env_ids() -> dict[str, dict]:
 
 
 ENV_IDS.update(level_env_ids())
+#: Each id's earlier version (``-v0``, whose procedural scenarios the generator of 2026-12 changed:
+#: see the changelog) and the id that replaces it. ``gym.make`` of an old id raises Gymnasium's
+#: ``DeprecatedEnv``; a model trained on one is evaluated, and trained further, on its successor.
+SUPERSEDED = {f"{env_id[:-3]}-v0": env_id for env_id in ENV_IDS}
+
+
+def current_env_id(env_id: str) -> str:
+    """``env_id``, or the id that superseded it (:data:`SUPERSEDED`)."""
+    return SUPERSEDED.get(env_id, env_id)
+
 
 for _env_id, _overrides in ENV_IDS.items():
     if _env_id not in registry:

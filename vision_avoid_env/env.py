@@ -83,8 +83,8 @@ class VisionAvoidEnv(gym.Env):
 
     ## Starting State
 
-    The robot starts at rest at the path's start pose. ``VisionAvoid-v0`` draws a procedural scenario
-    from ``np_random`` at every reset (deterministic for a seed); ``VisionAvoidPaper-v0`` uses the
+    The robot starts at rest at the path's start pose. ``VisionAvoid-v1`` draws a procedural scenario
+    from ``np_random`` at every reset (deterministic for a seed); ``VisionAvoidPaper-v1`` uses the
     paper's Sec. IV scenario. ``reset(options={"scenario": ...})`` accepts a :class:`Scenario`, or a
     mapping with ``waypoints`` (list of ``(x, y, psi[, kappa])``), ``centres`` and ``radii``; and
     ``options={"start_pose": (x, y, psi)}`` moves the start. A start (the path's or ``start_pose``)
@@ -125,7 +125,7 @@ class VisionAvoidEnv(gym.Env):
 
     ## Arguments
 
-    ``gym.make("VisionAvoid-v0", render_mode=None, config=None, **overrides)``: ``config`` an
+    ``gym.make("VisionAvoid-v1", render_mode=None, config=None, **overrides)``: ``config`` an
     :class:`~vision_avoid_env.config.EnvConfig` or nested mapping; ``overrides`` nested dicts of any
     config section, e.g. ``camera={"fov_deg": 60, "noise": {"level": 0.05}}``. See
     ``vision_avoid_env.config`` for every parameter, its unit and its range.

@@ -3,10 +3,11 @@
 Sec. IV of the paper builds its desired path from "two fifth-order polynomial curves". A path here is a
 chain of quintic segments, each of ``x`` and ``y`` a quintic in a segment parameter ``u in [0, 1]``, joined
 with matching position, tangent and curvature (G2), then tabulated on a uniform arclength grid
-``s -> (x, y, psi, kappa)``. Linear interpolation on the grid keeps the error below ``kappa ds^2 / 8``
-(well under 1 mm for the default ``ds``). The same :class:`Path` type holds paths built from poses (the
-reference agent's deformed paths, which are integrated from inputs, Eq. 2), so agents receive and
-produce one public type.
+``s -> (x, y, psi, kappa)`` (:mod:`~vision_avoid_env.core.quintic`; a procedural scenario's path
+computes its table when it is first read). Linear interpolation on the grid keeps the error below
+``kappa ds^2 / 8`` (well under 1 mm for the default ``ds``). The same :class:`Path` type holds paths
+built from poses (the reference agent's deformed paths, which are integrated from inputs, Eq. 2), so
+agents receive and produce one public type.
 """
 
 from __future__ import annotations
@@ -17,15 +18,13 @@ from functools import cached_property
 
 import numpy as np
 
-from .core.quintic import chain_rows, chain_table, curvature, headings, segment_coefficients
+from .core.quintic import chain_nodes, chain_rows, chain_samples, grid, segment_coefficients
 from .core.tracking import at, project_window
 
 #: Default arclength spacing of the table (m); interpolation error <= kappa ds^2 / 8.
 DEFAULT_DS = 0.02
-#: Largest heading change between neighbouring table points (rad) of a path without a cusp: where
-#: the tangent reverses, the heading jumps by about pi within one spacing ``ds``, and no path a robot
-#: can follow turns by 90 degrees within a few centimetres.
-_CUSP_TURN = 0.5 * math.pi
+#: The attributes of a path's table (computed on first read for a path on a chain).
+_TABLE = ("x", "y", "psi", "kappa")
 
 
 @dataclass(frozen=True)
@@ -85,27 +84,18 @@ def quintic_segment(start: Waypoint, end: Waypoint) -> np.ndarray:
 
 
 _COINCIDE = "consecutive waypoints coincide: a path segment needs a positive length"
-_CUSP = "the waypoints give a path with a cusp (zero tangent): move or reorient them"
-
-
-def _check_no_cusp(psi: np.ndarray, ds: float) -> None:
-    """One-line ValueError if the unwrapped table heading ``psi`` jumps by more than
-    :data:`_CUSP_TURN` between neighbours (spacing ``ds``, m): the curve reverses there (a cusp the
-    tangent passes through between two samples, which a zero-speed test at the samples misses)."""
-    turns = np.abs(psi[1:] - psi[:-1])
-    k = int(turns.argmax())
-    if turns[k] > _CUSP_TURN:
-        raise ValueError(
-            f"the waypoints give a path with a cusp (its heading jumps by "
-            f"{math.degrees(turns[k]):.0f} deg at s = {k * ds:.2f} m): move or reorient them"
-        )
+_CUSP = (
+    "the waypoints give a path with a cusp (its tangent vanishes or reverses): move or reorient "
+    "them"
+)
 
 
 class Path:
     """A planar path tabulated on a uniform arclength grid ``s_k = k ds``, ``k = 0..N-1``.
 
     Attributes ``s``, ``x``, ``y``, ``psi`` (unwrapped heading, rad) and ``kappa`` (curvature, 1/m) are
-    read-only arrays of the table; ``length`` (m) and ``ds`` (m) its extent and spacing. Build one with
+    read-only arrays of the table; ``size`` its number of samples, ``length`` (m) and ``ds`` (m) its
+    extent and spacing. Build one with
     :meth:`from_waypoints` (quintic segments) or :meth:`from_poses` (a sampled admissible curve).
     """
 
@@ -122,25 +112,58 @@ class Path:
         table.setflags(write=False)
         self.x, self.y, self.psi, self.kappa = table
         self.ds = float(ds)
+        self.size = n
         self.length = (n - 1) * self.ds
 
     @classmethod
-    def of_samples(cls, samples: np.ndarray, path_at: list[int], steps: list[float]) -> list[Path]:
-        """The paths of the core's concatenated samples (4, m), rows ``x, y, psi, kappa``, which
-        the procedural generator's kernels checked finite: path ``k`` is a read-only copy of
-        ``samples[:, path_at[k]:path_at[k + 1]]`` (its own, so that it frees when it goes) of
-        spacing ``steps[k]``."""
-        paths = []
-        for k, ds in enumerate(steps):
-            a, b = path_at[k], path_at[k + 1]
-            table = samples[:, a:b].copy()
-            table.setflags(write=False)
-            path = cls.__new__(cls)
-            path.x, path.y, path.psi, path.kappa = table
-            path.ds = ds
-            path.length = (b - a - 1) * ds
-            paths.append(path)
-        return paths
+    def of_chains(
+        cls, segments: np.ndarray, nodes: np.ndarray, segment_at: list[int], steps: list[float],
+        sizes: list[int],
+    ) -> list[Path]:  # fmt: skip
+        """The paths of the core's concatenated chains (:mod:`~vision_avoid_env.core.quintic`):
+        path ``k`` is the chain of rows ``segment_at[k]:segment_at[k + 1]`` of ``segments`` and
+        ``nodes``, tabulated at ``sizes[k]`` samples of spacing ``steps[k]`` when its table is
+        first read (:meth:`_of_chain`)."""
+        return [
+            cls._of_chain(segments, nodes, a, b, step, size)
+            for a, b, step, size in zip(segment_at, segment_at[1:], steps, sizes)
+        ]
+
+    @classmethod
+    def _of_chain(
+        cls, segments: np.ndarray, nodes: np.ndarray, a: int, b: int, step: float, size: int
+    ) -> Path:
+        """A path of ``size`` samples of spacing ``step`` on the chain of rows ``a:b`` of
+        ``segments`` and ``nodes``: ``x``, ``y``, ``psi`` and ``kappa`` are computed when one of
+        them is first read (the vector env hands out a thousand paths that no learner reads)."""
+        path = cls.__new__(cls)
+        path._chain = (segments, nodes, a, b)
+        path.ds = step
+        path.size = size
+        path.length = (size - 1) * step
+        return path
+
+    def __getstate__(self) -> dict:
+        """What ``pickle`` and ``copy`` keep: a path on a chain not yet read keeps only its own
+        rows of the chain (the arrays it was built on hold the chains of every episode drawn with
+        it)."""
+        state = dict(self.__dict__)
+        chain = state.get("_chain")
+        if chain is not None and "x" not in state:
+            segments, nodes, a, b = chain
+            state["_chain"] = (segments[a:b].copy(), nodes[a:b].copy(), 0, b - a)
+        return state
+
+    def __getattr__(self, name: str):
+        """The table of a path built on a chain (:meth:`_of_chain`), computed on first read."""
+        chain = self.__dict__.get("_chain")
+        if name not in _TABLE or chain is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        segments, nodes, a, b = chain
+        table = chain_samples(segments[None, a:b], nodes[None, a:b], self.ds, self.size)
+        table.setflags(write=False)
+        self.x, self.y, self.psi, self.kappa = table
+        return getattr(self, name)
 
     def __eq__(self, other) -> bool:
         """Equal when the defining tables are: the same spacing ``ds`` and the same samples of
@@ -172,9 +195,10 @@ class Path:
         """Chain G2 quintic segments through ``waypoints`` (sequence of :class:`Waypoint` or tuples
         ``(x, y, psi[, kappa])``) and tabulate the result by arclength.
 
-        Table points lie on the quintics (evaluated exactly at the parameter of each grid arclength,
-        found by inverting the Simpson-integrated arclength of each segment); heading and curvature
-        are those of the curve at the point. With ``length`` (m) only the table's first ``length``
+        Table points lie on the quintics, at the parameter of each grid arclength (the inverse of
+        each segment's Simpson-integrated arclength, interpolated between its nodes:
+        :func:`~vision_avoid_env.core.quintic.chain_point`); heading and curvature are those of
+        the curve at the point. With ``length`` (m) only the table's first ``length``
         metres are kept (rounded to the grid), and only they are evaluated.
         """
         if not (ds > 0.0 and math.isfinite(ds)):
@@ -182,24 +206,17 @@ class Path:
         wps = [_as_waypoint(w) for w in waypoints]
         if len(wps) < 2:
             raise ValueError("a path needs at least two waypoints")
-        rows, longest = chain_rows(np.array([(w.x, w.y, w.psi, w.kappa) for w in wps]))
-        if rows.shape[2] == 0:
+        segments = chain_rows(np.array([(w.x, w.y, w.psi, w.kappa) for w in wps]))
+        if segments.shape[0] == 0:
             raise ValueError(_COINCIDE)
-        table, step = chain_table(rows, longest, ds, -1.0 if length is None else float(length))
-        if table.shape[1] == 0:
+        nodes = chain_nodes(segments)
+        if nodes.shape[0] == 0:
             raise ValueError(_CUSP)
-        path = cls.from_table(table, step)
-        _check_no_cusp(path.psi, step)
+        step, size = grid(nodes, ds, -1.0 if length is None else float(length))
+        path = cls._of_chain(segments, nodes, 0, len(segments), step, size)
+        if not np.isfinite(path.x + path.y + path.psi + path.kappa).all():
+            raise ValueError("a path table must be finite")
         return path
-
-    @classmethod
-    def from_table(cls, table: np.ndarray, ds: float) -> Path:
-        """The path of a :func:`~vision_avoid_env.core.quintic.chain_table` table (rows ``x, y,
-        x', y', x'', y''``) of spacing ``ds``: headings from the tangents, curvature."""
-        kappa = np.empty(table.shape[1])
-        curvature(table, kappa)
-        x, y, dx, dy = table[0], table[1], table[2], table[3]
-        return cls(x, y, headings(dx, dy), kappa, ds=ds)
 
     @classmethod
     def from_poses(cls, x, y, psi, ds: float = DEFAULT_DS) -> Path:

@@ -160,41 +160,39 @@ def draw_procedural(
     stream: np.ndarray, cfg: ScenarioConfig, task: TaskConfig, robot_radius: float
 ) -> Scenario:
     """:func:`procedural_scenario` drawing from a PCG64 stream array
-    (:mod:`~vision_avoid_env.core.pcg64`), which it moves on (:func:`draw_procedurals` of one
-    episode)."""
+    (:mod:`~vision_avoid_env.core.pcg64`), which it moves on."""
     streams = stream[None, None]  # one episode whose generator row is ``stream`` (a view)
-    return draw_procedurals(streams, np.zeros(1, dtype=np.int64), cfg, task, robot_radius)[0][0]
-
-
-def draw_procedurals(
-    streams: np.ndarray, episodes: np.ndarray, cfg: ScenarioConfig, task: TaskConfig,
-    robot_radius: float,
-) -> tuple[list[Scenario], tuple]:  # fmt: skip
-    """The procedural scenarios of ``episodes`` (int64), each drawn from its generator
-    ``streams[i, GEN]`` (the batch's stream arrays, moved on), in one kernel call
-    (:func:`~vision_avoid_env.core.procedural.draw_scenarios`): ``(scenarios, arrays)``, the
-    scenarios' paths copies of the kernel's concatenated samples and ``arrays`` those samples
-    ``(samples, path_at, steps, centres, radii, obstacle_at)``. The first episode that draws no
-    scenario raises its refusal (:func:`procedural_scenario`)."""
     gp = _parameters(cfg, task, robot_radius)
-    outcome, _, samples, path_at, steps, centres, radii, oversize, obstacle_at, refused, longest = (
-        G.draw_scenarios(streams, episodes, gp, MAX_ATTEMPTS, MAX_TABLE_POINTS)
-    )  # fmt: skip
+    drawn = G.draw_scenarios(
+        streams, np.zeros(1, dtype=np.int64), gp, MAX_ATTEMPTS, MAX_TABLE_POINTS
+    )
+    return scenarios_of(drawn, cfg, task)[0]
+
+
+def scenarios_of(drawn: tuple, cfg: ScenarioConfig, task: TaskConfig) -> list[Scenario]:
+    """The scenarios of :func:`~vision_avoid_env.core.procedural.draw_scenarios`' output
+    ``drawn``, their paths sampled on first read from its concatenated chains
+    (:meth:`Path.of_chains`); the refusal of the first episode that drew none is raised
+    (:func:`procedural_scenario`)."""
+    (
+        outcome, _, segments, nodes, segment_at, steps, sizes, centres, radii, oversize,
+        obstacle_at, refused, longest,
+    ) = drawn  # fmt: skip
     if outcome != G.SCENARIO:
         raise _refusal(outcome, longest, refused, cfg, task)
     obstacles = obstacle_at.tolist()
-    paths = Path.of_samples(samples, path_at.tolist(), steps.tolist())
-    scenarios = [
+    big = oversize.tolist()
+    paths = Path.of_chains(segments, nodes, segment_at.tolist(), steps.tolist(), sizes.tolist())
+    return [
         Scenario(
             path,
             centres[a:b],
             radii[a:b],
             "procedural",
-            tuple(np.flatnonzero(oversize[a:b]).tolist()),
+            tuple(j for j in range(b - a) if big[a + j]) if any(big[a:b]) else (),
         )
         for path, a, b in zip(paths, obstacles, obstacles[1:])
     ]
-    return scenarios, (samples, path_at, steps, centres, radii, obstacle_at)
 
 
 def _refusal(outcome: int, longest: float, refused: np.ndarray, cfg, task) -> Exception:
@@ -234,14 +232,10 @@ _REFUSAL_HINTS = {
         "scenario.lead_out ({cfg.lead_out:g} m), or lower task.goal_tolerance "
         "({task.goal_tolerance:g} m) or scenario.radius_max ({cfg.radius_max:g} m)"
     ),
-    "miss": (
-        "a danger zone the path misses): lower scenario.max_turn_deg ({cfg.max_turn_deg:g}) or "
-        "raise task.safety_distance ({task.safety_distance:g} m)"
-    ),
 }
 #: The reason of each column of the kernels' refusal counts (too curved, then each layout fault
 #: of :func:`~vision_avoid_env.core.procedural.layout_fault`).
-_REFUSALS = ("curvature", "gap", "ends", "miss")
+_REFUSALS = ("curvature", "gap", "ends")
 
 
 @lru_cache(maxsize=16)

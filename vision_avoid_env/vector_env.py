@@ -1,6 +1,6 @@
 """A natively batched VisionAvoid env: ``num_envs`` episodes stepped together by the compiled core.
 
-:class:`VisionAvoidVectorEnv` is what ``gym.make_vec("VisionAvoid-v0", num_envs=N)`` returns (the
+:class:`VisionAvoidVectorEnv` is what ``gym.make_vec("VisionAvoid-v1", num_envs=N)`` returns (the
 ``vector_entry_point`` of both registered ids). It is the core (:mod:`vision_avoid_env.core`) with
 N episodes plus Gymnasium's ``VectorEnv`` API; :class:`~vision_avoid_env.env.VisionAvoidEnv` is the
 same core with one. Every sub-env has its own ``numpy.random.Generator`` seeded as the single env
@@ -103,7 +103,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
 
     ## Arguments
 
-    ``gym.make_vec("VisionAvoid-v0", num_envs=N, config=None, **overrides)`` (or this class):
+    ``gym.make_vec("VisionAvoid-v1", num_envs=N, config=None, **overrides)`` (or this class):
     ``config`` and ``overrides`` as for the single env; ``max_episode_steps``;
     ``autoreset_mode``; ``render_mode`` (None or ``"rgb_array"``) and ``render_envs``.
     """
@@ -406,8 +406,9 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         episodes = episodes.astype(np.int64, copy=False)
         for i, scenario in zip(episodes.tolist(), sim.start(episodes, options), strict=True):
             self._scenarios[i] = scenario
-        for i in episodes[episodes < self.render_envs]:  # their trails start again
-            self._trails[i] = [tuple(sim.pose[i, [L.X, L.Y]].tolist())]
+        if self.render_envs:
+            for i in episodes[episodes < self.render_envs]:  # their trails start again
+                self._trails[i] = [tuple(sim.pose[i, [L.X, L.Y]].tolist())]
         self.episodes_started += len(episodes)
         self.start_seconds += time.perf_counter() - t0
 

@@ -63,7 +63,7 @@ def resolve_agent(
 ) -> Agent:
     """The agent for a registry name, a trained model's path or ``module:factory``, told
     ``settings`` (an env configuration is reduced to what an agent may know; default: that of the
-    default env, ``VisionAvoid-v0``). Only a registry entry can be privileged: an agent from a path or
+    default env, ``VisionAvoid-v1``). Only a registry entry can be privileged: an agent from a path or
     a ``module:factory`` is handed no ground truth.
 
     ``kwargs`` go to a registered agent's factory. Model files are pickles: they execute code when

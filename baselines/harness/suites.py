@@ -170,7 +170,7 @@ def get_suite(name: str, suites: Mapping[str, Suite] | None = None) -> Suite:
 
 def level_suites(suites: Mapping[str, Suite] | None = None) -> list[Suite]:
     """The difficulty levels: the suites named ``level-<k>``, in order of ``k`` (each also registered
-    as the env id ``VisionAvoid-Level<k>-v0`` from the same entry, by :mod:`vision_avoid_env`)."""
+    as the env id ``VisionAvoid-Level<k>-v1`` from the same entry, by :mod:`vision_avoid_env`)."""
     suites = load_suites() if suites is None else suites
     levels = [s for name, s in suites.items() if name.startswith(LEVEL_PREFIX)]
     return sorted(levels, key=lambda s: int(s.name[len(LEVEL_PREFIX) :]))

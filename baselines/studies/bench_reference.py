@@ -69,7 +69,7 @@ def reference_episode(seed: int, totals: dict | None = None) -> dict:
     from baselines.agents.reference import planner as planner_module
     from baselines.agents.registry import make_agent
 
-    env = gym.make("VisionAvoidPaper-v0")
+    env = gym.make("VisionAvoidPaper-v1")
     agent = make_agent("reference", env.unwrapped.config)
     t0 = time.perf_counter()
     observation, info = env.reset(seed=seed)
@@ -134,7 +134,7 @@ def reference_agent(quick: bool, repeats: int) -> dict:
     shares = {part: t / instrumented_wall for part, t in totals.items()}
     shares["env_and_rest"] = 1.0 - sum(shares.values())
     return {
-        "env_id": "VisionAvoidPaper-v0",
+        "env_id": "VisionAvoidPaper-v1",
         "seeds": list(seeds),
         "sim_s_per_wall_s": rate,
         "us_per_frame": 1e6 * wall / frames,
@@ -153,7 +153,7 @@ def reference_agent(quick: bool, repeats: int) -> dict:
 
 
 def _print_reference(r: dict) -> None:
-    print("\n### 3. Reference agent on Sec. IV (VisionAvoidPaper-v0, default step)\n")
+    print("\n### 3. Reference agent on Sec. IV (VisionAvoidPaper-v1, default step)\n")
     print(
         f"{r['sim_s_per_wall_s']:,.0f}x faster than simulated time (target >= 500x), "
         f"{r['us_per_frame']:.0f} us per frame (env + agent), seeds {r['seeds']}; a frame costs "

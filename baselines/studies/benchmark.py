@@ -2,24 +2,24 @@
 
 Sections (each a function below; the JSON has one entry per section):
 
-1. ``single_env``: ``VisionAvoid-v0`` versus ``Pendulum-v1``, one env through ``gym.make`` (default
+1. ``single_env``: ``VisionAvoid-v1`` versus ``Pendulum-v1``, one env through ``gym.make`` (default
    wrappers: Pendulum's PassiveEnvChecker, OrderEnforcing, TimeLimit; VisionAvoid's none, as it
    enforces the order and its time limit itself; ``bench_core.json`` of 2026-12 was measured with
    VisionAvoid's passive checker, which it no longer gets), and the same unwrapped, which shows what
    the wrappers cost;
-2. ``vector_env``: ``gym.make_vec("VisionAvoid-v0", num_envs=N)`` (the batched
+2. ``vector_env``: ``gym.make_vec("VisionAvoid-v1", num_envs=N)`` (the batched
    :class:`~vision_avoid_env.vector_env.VisionAvoidVectorEnv`) versus ``CartPoleVectorEnv`` at the
    same N and single-env ``Pendulum-v1``, with the autoresets' share of the time, count per step
    and cost (each runs the single env's reset: scenario generation);
 3. ``reference_agent``: the paper's agent (``make_agent("reference")``) on the Sec. IV scenario
-   (``VisionAvoidPaper-v0``) at the default step: simulated seconds per wall second of whole
+   (``VisionAvoidPaper-v1``) at the default step: simulated seconds per wall second of whole
    episodes (env and agent), the share of the time in the estimator, the criterion, the
    deformation and the follower (their methods timed by wrappers installed here, not in the
    library), and the re-planning cost (deformations per episode, ms per deformation);
 4. ``ppo``: SB3 PPO timesteps/s, one torch thread, the same hyperparameters: ``Pendulum-v1``
-   (``MlpPolicy``, a Box observation) versus ``VisionAvoid-v0`` (``MultiInputPolicy``: SB3's
+   (``MlpPolicy``, a Box observation) versus ``VisionAvoid-v1`` (``MultiInputPolicy``: SB3's
    ``CombinedExtractor`` flattens each key of the Dict observation and concatenates them, then the
-   same MLP), both on ``DummyVecEnv``; then ``VisionAvoid-v0`` with 64 envs on ``DummyVecEnv``
+   same MLP), both on ``DummyVecEnv``; then ``VisionAvoid-v1`` with 64 envs on ``DummyVecEnv``
    versus the batched adapter (:mod:`baselines.training.sb3_vec`); each run's seconds split into
    rollout collection and PPO's update (SB3's ``collect_rollouts`` and ``train``, timed by
    wrapping the model's methods), which shows how far the batched adapter can go: its
@@ -75,7 +75,7 @@ SYNC_MAX_ENVS = 64
 def single_env(quick: bool, repeats: int) -> dict:
     """Section 1, the four runs interleaved round by round; ratios are paired by round."""
     steps = 3_000 if quick else 20_000
-    ids = ("VisionAvoid-v0", "Pendulum-v1")
+    ids = ("VisionAvoid-v1", "Pendulum-v1")
     runs = {}
     for env_id in ids:
         runs[env_id, "steps_per_s"] = single_env_run(env_id, steps)
@@ -94,14 +94,14 @@ def _print_single(r: dict) -> None:
     print("\n### 1. Single env (gym.make, default wrappers)\n")
     print("| env | steps/s | us/step | unwrapped steps/s | unwrapped us/step |")
     print("|---|---:|---:|---:|---:|")
-    for env_id in ("VisionAvoid-v0", "Pendulum-v1"):
+    for env_id in ("VisionAvoid-v1", "Pendulum-v1"):
         e = r[env_id]
         print(
             f"| {env_id} | {e['steps_per_s']:,.0f} | {e['us_per_step']:.1f} | "
             f"{e['unwrapped_steps_per_s']:,.0f} | {e['unwrapped_us_per_step']:.1f} |"
         )
     print(
-        f"\nratio VisionAvoid-v0 / Pendulum-v1 = {r['ratio']:.3f} (target >= 0.9); "
+        f"\nratio VisionAvoid-v1 / Pendulum-v1 = {r['ratio']:.3f} (target >= 0.9); "
         f"unwrapped {r['ratio_unwrapped']:.3f}"
     )
 
@@ -157,21 +157,21 @@ def vector_env(quick: bool, repeats: int) -> dict:
         steps = max(50 if quick else 200, (3_000 if quick else 20_000) // n)
         resets = []
         runs = {
-            "ours": vector_env_run("VisionAvoid-v0", n, steps, warm_up, resets),
+            "ours": vector_env_run("VisionAvoid-v1", n, steps, warm_up, resets),
             "cartpole": vector_env_run("CartPole-v1", n, steps, warm_up),
             "pendulum": pendulum,
         }
         if n <= SYNC_MAX_ENVS:
-            runs["sync"] = vector_env_run("VisionAvoid-v0", n, steps, warm_up, mode="sync")
+            runs["sync"] = vector_env_run("VisionAvoid-v1", n, steps, warm_up, mode="sync")
         if n == 1:  # the vector env at N = 1 against the single env
-            runs["single"] = single_env_run("VisionAvoid-v0", 3_000 if quick else 20_000)
+            runs["single"] = single_env_run("VisionAvoid-v1", 3_000 if quick else 20_000)
         rates = interleaved_rates(runs, repeats)
         timed = resets[1:]  # after the warm-up round
         out[str(n)] = {
-            "VisionAvoid-v0_env_steps_per_s": statistics.median(rates["ours"]),
-            "VisionAvoid-v0_reset_share": statistics.median(r[2] for r in timed),
-            "VisionAvoid-v0_resets_per_step": statistics.median(r[0] for r in timed),
-            "VisionAvoid-v0_us_per_reset": 1e6 * statistics.median(r[1] for r in timed),
+            "VisionAvoid-v1_env_steps_per_s": statistics.median(rates["ours"]),
+            "VisionAvoid-v1_reset_share": statistics.median(r[2] for r in timed),
+            "VisionAvoid-v1_resets_per_step": statistics.median(r[0] for r in timed),
+            "VisionAvoid-v1_us_per_reset": 1e6 * statistics.median(r[1] for r in timed),
             "CartPoleVectorEnv_env_steps_per_s": statistics.median(rates["cartpole"]),
             "Pendulum-v1_single_steps_per_s": statistics.median(rates["pendulum"]),
             "x_pendulum_single": paired_ratio(rates["ours"], rates["pendulum"]),
@@ -179,7 +179,7 @@ def vector_env(quick: bool, repeats: int) -> dict:
             "warm_up": warm_up,
         }
         if "sync" in rates:
-            out[str(n)]["VisionAvoid-v0_sync_env_steps_per_s"] = statistics.median(rates["sync"])
+            out[str(n)]["VisionAvoid-v1_sync_env_steps_per_s"] = statistics.median(rates["sync"])
         if "single" in rates:
             out[str(n)]["x_single_env"] = paired_ratio(rates["ours"], rates["single"])
     return out
@@ -188,17 +188,17 @@ def vector_env(quick: bool, repeats: int) -> dict:
 def _print_vector(r: dict) -> None:
     print("\n### 2. Vector env (gym.make_vec, env-steps/s, autoresets included)\n")
     print(
-        "| N | VisionAvoid-v0 | of it in resets | resets per step | us per reset "
-        "| VisionAvoid-v0 SyncVectorEnv | CartPoleVectorEnv | Pendulum-v1 single | x Pendulum-v1 |"
+        "| N | VisionAvoid-v1 | of it in resets | resets per step | us per reset "
+        "| VisionAvoid-v1 SyncVectorEnv | CartPoleVectorEnv | Pendulum-v1 single | x Pendulum-v1 |"
     )
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     sizes = {n: e for n, e in r.items() if n != "wall_s"}
     for n, e in sizes.items():
-        sync = e.get("VisionAvoid-v0_sync_env_steps_per_s")
+        sync = e.get("VisionAvoid-v1_sync_env_steps_per_s")
         print(
-            f"| {n} | {e['VisionAvoid-v0_env_steps_per_s']:,.0f} | "
-            f"{100 * e['VisionAvoid-v0_reset_share']:.0f}% | "
-            f"{e['VisionAvoid-v0_resets_per_step']:.2f} | {e['VisionAvoid-v0_us_per_reset']:.0f} | "
+            f"| {n} | {e['VisionAvoid-v1_env_steps_per_s']:,.0f} | "
+            f"{100 * e['VisionAvoid-v1_reset_share']:.0f}% | "
+            f"{e['VisionAvoid-v1_resets_per_step']:.2f} | {e['VisionAvoid-v1_us_per_reset']:.0f} | "
             f"{'-' if sync is None else f'{sync:,.0f}'} | "
             f"{e['CartPoleVectorEnv_env_steps_per_s']:,.0f} | "
             f"{e['Pendulum-v1_single_steps_per_s']:,.0f} | {e['x_pendulum_single']:.1f} |"
@@ -214,7 +214,7 @@ def _print_vector(r: dict) -> None:
         # The budget of one batched step at the target, against what its autoresets alone cost.
         budget_ms = 1e3 * 1024 / (20.0 * big["Pendulum-v1_single_steps_per_s"])
         resets_ms = (
-            1e-3 * big["VisionAvoid-v0_resets_per_step"] * big["VisionAvoid-v0_us_per_reset"]
+            1e-3 * big["VisionAvoid-v1_resets_per_step"] * big["VisionAvoid-v1_us_per_reset"]
         )
         print(
             f"at 20x a 1024-env step may take {budget_ms:.2f} ms; its autoresets alone take "
@@ -272,7 +272,7 @@ def ppo_phases(phases: dict) -> dict:
         key: {name: statistics.median(c[name] for c in calls) for name in calls[0]}
         for key, calls in timed.items()
     }
-    dummy, batched = timed["VisionAvoid-v0_dummy_64"], timed["VisionAvoid-v0_batched_64"]
+    dummy, batched = timed["VisionAvoid-v1_dummy_64"], timed["VisionAvoid-v1_batched_64"]
     return {
         "seconds_per_run": seconds,
         "batched_collect_speedup_64": statistics.median(
@@ -301,15 +301,15 @@ def _dict_pendulum():
 
 
 def _flat_vision_avoid():
-    """VisionAvoid-v0 through the flattening wrapper (one Box observation for ``MlpPolicy``)."""
-    return gym.wrappers.FlattenObservation(gym.make("VisionAvoid-v0"))
+    """VisionAvoid-v1 through the flattening wrapper (one Box observation for ``MlpPolicy``)."""
+    return gym.wrappers.FlattenObservation(gym.make("VisionAvoid-v1"))
 
 
 #: PPO runs of section 4: key -> (label, env, policy, vec env, n_envs), in the order they run:
 #: the runs a ratio compares follow each other, so that they see the same machine speed.
 PPO_RUNS = {
     "Pendulum-v1_dummy": ("Pendulum-v1", "Pendulum-v1", "MlpPolicy", "dummy", 8),
-    "VisionAvoid-v0_dummy": ("VisionAvoid-v0", "VisionAvoid-v0", "MultiInputPolicy", "dummy", 8),
+    "VisionAvoid-v1_dummy": ("VisionAvoid-v1", "VisionAvoid-v1", "MultiInputPolicy", "dummy", 8),
     "Pendulum-v1_dict_dummy": (
         "Pendulum-v1 as a Dict observation",
         _dict_pendulum,
@@ -317,30 +317,30 @@ PPO_RUNS = {
         "dummy",
         8,
     ),
-    "VisionAvoid-v0_flat_dummy": (
-        "VisionAvoid-v0, flattened",
+    "VisionAvoid-v1_flat_dummy": (
+        "VisionAvoid-v1, flattened",
         _flat_vision_avoid,
         "MlpPolicy",
         "dummy",
         8,
     ),
-    "VisionAvoid-v0_batched": (
-        "VisionAvoid-v0",
-        "VisionAvoid-v0",
+    "VisionAvoid-v1_batched": (
+        "VisionAvoid-v1",
+        "VisionAvoid-v1",
         "MultiInputPolicy",
         "batched",
         8,
     ),
-    "VisionAvoid-v0_dummy_64": (
-        "VisionAvoid-v0",
-        "VisionAvoid-v0",
+    "VisionAvoid-v1_dummy_64": (
+        "VisionAvoid-v1",
+        "VisionAvoid-v1",
         "MultiInputPolicy",
         "dummy",
         64,
     ),
-    "VisionAvoid-v0_batched_64": (
-        "VisionAvoid-v0",
-        "VisionAvoid-v0",
+    "VisionAvoid-v1_batched_64": (
+        "VisionAvoid-v1",
+        "VisionAvoid-v1",
         "MultiInputPolicy",
         "batched",
         64,
@@ -373,10 +373,10 @@ def ppo(quick: bool, repeats: int) -> dict:
     rates = interleaved_rates(runs, repeats)  # the runs take turns: ratios are paired by round
     out.update({key: statistics.median(values) for key, values in rates.items()})
     for name, ours, peer in (
-        ("ratio", "VisionAvoid-v0_dummy", "Pendulum-v1_dummy"),
-        ("ratio_like_for_like", "VisionAvoid-v0_dummy", "Pendulum-v1_dict_dummy"),
-        ("ratio_flattened", "VisionAvoid-v0_flat_dummy", "Pendulum-v1_dummy"),
-        ("batched_speedup_64", "VisionAvoid-v0_batched_64", "VisionAvoid-v0_dummy_64"),
+        ("ratio", "VisionAvoid-v1_dummy", "Pendulum-v1_dummy"),
+        ("ratio_like_for_like", "VisionAvoid-v1_dummy", "Pendulum-v1_dict_dummy"),
+        ("ratio_flattened", "VisionAvoid-v1_flat_dummy", "Pendulum-v1_dummy"),
+        ("batched_speedup_64", "VisionAvoid-v1_batched_64", "VisionAvoid-v1_dummy_64"),
     ):
         out[name] = paired_ratio(rates[ours], rates[peer])
     out.update(ppo_phases(phases))
@@ -431,7 +431,7 @@ _MEMORY_PROBE = textwrap.dedent(
     traced = sys.argv[3] == "traced"
     if traced:
         tracemalloc.start()
-    env = gym.make_vec("VisionAvoid-v0", num_envs=int(sys.argv[1]))
+    env = gym.make_vec("VisionAvoid-v1", num_envs=int(sys.argv[1]))
     env.action_space.seed(0)
     env.reset(seed=0)
     for _ in range(int(sys.argv[2])):
@@ -486,7 +486,7 @@ _COMPILE_PROBE = textwrap.dedent(
     import gymnasium as gym, numpy as np
     t1 = time.perf_counter()
     import vision_avoid_env
-    env = gym.make("VisionAvoid-v0")
+    env = gym.make("VisionAvoid-v1")
     env.reset(seed=0)
     env.step(np.zeros(2, dtype=np.float32))
     print(time.perf_counter() - t0, t1 - t0)

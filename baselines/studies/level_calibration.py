@@ -1,6 +1,6 @@
 """Calibration and validation of the difficulty levels ``level-0`` ... ``level-3``.
 
-A level is a suite of ``configs/suites.yaml`` (and the env id ``VisionAvoid-Level<k>-v0``) whose mix of
+A level is a suite of ``configs/suites.yaml`` (and the env id ``VisionAvoid-Level<k>-v1``) whose mix of
 factors (obstacle count and gaps, path curvature, noise, bursty drop-out, obstacles above ``L_max``,
 field of view) is chosen by hand, and whose one **hardness factor** (:data:`HARDNESS`, the field of
 view: it hides obstacles beside the robot from the camera but not from the privileged oracle, so a

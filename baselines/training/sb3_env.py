@@ -1,6 +1,6 @@
 """The env a trained model expects, for plain Stable-Baselines3 users: :func:`make_env_for`.
 
-A model of this project does not act on ``gym.make("VisionAvoid-v0")`` as it is: it was trained
+A model of this project does not act on ``gym.make("VisionAvoid-v1")`` as it is: it was trained
 behind the wrappers of its run's ``env_wrapper`` (e.g. ``FrameStack``) and, when its run normalised
 observations, behind ``VecNormalize``. :func:`make_env_for` rebuilds both from the model's
 ``run.json`` with the training code's own env builder, and loads the saved statistics frozen
@@ -35,13 +35,15 @@ def make_env_for(model: str | Path, n_envs: int = 1, seed: int | None = None, **
 
     ``model`` is a shipped model's name (``"ppo"``), a training output folder or a model ``.zip``
     in one (:func:`~baselines.agents.learned.loading.model_files`). The envs are ``run.json``'s env id
-    with its ``env_kwargs`` (``env_kwargs`` given here override them), wrapped as in training
-    (``Monitor``, then the ``env_wrapper`` entries, innermost first); ``seed`` seeds env ``i`` with
-    ``seed + i`` at the first reset. With a normalising run, a frozen ``VecNormalize`` with the
-    saved statistics is on top. A missing or malformed file is a one-line
-    :class:`~baselines.errors.FileError`.
+    (or the id that superseded it, :data:`vision_avoid_env.SUPERSEDED`) with its ``env_kwargs``
+    (``env_kwargs`` given here override them), wrapped as in training (``Monitor``, then the
+    ``env_wrapper`` entries, innermost first); ``seed`` seeds env ``i`` with ``seed + i`` at the
+    first reset. With a normalising run, a frozen ``VecNormalize`` with the saved statistics is on
+    top. A missing or malformed file is a one-line :class:`~baselines.errors.FileError`.
     """
     from stable_baselines3.common.vec_env import VecNormalize
+
+    from vision_avoid_env import current_env_id
 
     from .envs import make_vec_env
     from .hyperparams import resolve_hyperparams
@@ -51,7 +53,7 @@ def make_env_for(model: str | Path, n_envs: int = 1, seed: int | None = None, **
     model_file, run_file, stats_file = model_files(model)
     try:
         run = json.loads(run_file.read_text())
-        raw, env_id = run["hyperparams"], run["env_id"]
+        raw, env_id = run["hyperparams"], current_env_id(run["env_id"])
     except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
         raise FileError(f"'{run_file}' is not a training record ({exc})") from None
     hp = resolve_hyperparams(raw, source=str(run_file))

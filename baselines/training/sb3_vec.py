@@ -57,7 +57,7 @@ class BatchedVecEnv(VecEnv):
         Config overrides, as for ``gym.make(env_id, **env_kwargs)``.
     """
 
-    def __init__(self, env_id: str = "VisionAvoid-v0", num_envs: int = 1, **env_kwargs):
+    def __init__(self, env_id: str = "VisionAvoid-v1", num_envs: int = 1, **env_kwargs):
         venv = gym.make_vec(
             env_id, num_envs=num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs
         )

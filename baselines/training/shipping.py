@@ -99,7 +99,8 @@ def model_card(
 
     record = json.loads((run / "run.json").read_text())
     hp = record["hyperparams"]
-    env_config = make_config(vision_avoid_env.ENV_IDS[record["env_id"]], **hp.get("env_kwargs", {}))
+    env_id = vision_avoid_env.current_env_id(record["env_id"])
+    env_config = make_config(vision_avoid_env.ENV_IDS[env_id], **hp.get("env_kwargs", {}))
     validation = record.get("validation", {})
     selected = validation.get("best_timesteps") if source == "best" else record["final_timesteps"]
     wall = record["wall_time_s"]

@@ -5,7 +5,7 @@ Hyperparameters live in ``configs/train/<name>.yaml`` in rl-zoo3's format: one e
 ``"dict(net_arch=[64, 64])"``, parsed here as a safe literal, see :func:`parse_literal`),
 ``env_wrapper``, ``env_kwargs``, ``noise_type``/``noise_std`` and ``lin_<value>`` schedules; every other
 key goes to the algorithm's constructor. So the same file runs under
-``python -m rl_zoo3.train --algo ppo --env VisionAvoid-v0 --gym-packages vision_avoid_env -conf
+``python -m rl_zoo3.train --algo ppo --env VisionAvoid-v1 --gym-packages vision_avoid_env -conf
 configs/train/ppo.yaml``.
 
 One run writes into its output folder ``OUT``:
@@ -128,7 +128,7 @@ class TrainSettings:
 
     algo: str
     config: str | None = None
-    env_id: str = "VisionAvoid-v0"
+    env_id: str = "VisionAvoid-v1"
     timesteps: int | None = None
     seed: int = 0
     n_envs: int | None = None

@@ -1,4 +1,4 @@
-# VisionAvoid-v0: procedural scenarios with the paper's sensing settings (the defaults).
+# VisionAvoid-v1: procedural scenarios with the paper's sensing settings (the defaults).
 # Every key is optional; see vision_avoid_env/config.py (or README "Configuration") for units and ranges.
 dt: 0.05
 camera:

@@ -1,8 +1,8 @@
 # Recurrent PPO (sb3-contrib RecurrentPPO, an LSTM policy) on VisionAvoid, in rl-zoo3's format.
 # The LSTM carries the memory that FrameStack gives the other agents. rl-zoo3 calls it `ppo_lstm`:
 #   vision-avoid train --algo recurrent-ppo --out runs/recurrent-ppo
-#   python -m rl_zoo3.train --algo ppo_lstm --env VisionAvoid-v0 --gym-packages vision_avoid_env -conf configs/train/recurrent-ppo.yaml
-VisionAvoid-v0: &recurrent_ppo
+#   python -m rl_zoo3.train --algo ppo_lstm --env VisionAvoid-v1 --gym-packages vision_avoid_env -conf configs/train/recurrent-ppo.yaml
+VisionAvoid-v1: &recurrent_ppo
   n_envs: 8
   n_timesteps: !!float 6e5
   policy: MultiInputLstmPolicy
@@ -19,4 +19,4 @@ VisionAvoid-v0: &recurrent_ppo
   max_grad_norm: 0.5
   policy_kwargs: "dict(lstm_hidden_size=64, enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64]), log_std_init=-0.5)"
 
-VisionAvoidPaper-v0: *recurrent_ppo
+VisionAvoidPaper-v1: *recurrent_ppo

@@ -18,24 +18,32 @@ import numpy as np
 from ..config import EnvConfig
 from ..dropout import dropout_from_config
 from ..paths import Path
-from ..scenarios import draw_procedurals, episode_start
+from ..scenarios import (
+    MAX_ATTEMPTS,
+    MAX_TABLE_POINTS,
+    episode_start,
+    generator_parameters,
+    scenarios_of,
+)
 from . import layout as L
 from .episode import (
-    PROJECTION_WINDOW,
     gather_outcomes,
     reset_frames,
     start_episode,
     start_episodes,
+    start_procedural,
     step_episodes,
 )
 from .noise import noise_parameters
 from .pcg64 import N_STREAM, restore, stream_of
+from .quintic import INTERVALS, N_NODE
 from .slots import TIME_SLACK
 from .tracking import DISTINCT
 from .unicycle import wrap_angle
 
-#: Episodes drawn and loaded per pair of kernel calls at a procedural reset.
-START_CHUNK = 16
+#: Half-width (m) of the window around s = 0 searched for a start on a tabulated path's first
+#: sample (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
+PROJECTION_WINDOW = 5.0
 #: Bound of the odometry position in the observation (m).
 WORLD_BOUND = 1.0e4
 
@@ -107,6 +115,7 @@ class EpisodeBatch:
         self.config = cfg = config
         self.n = n
         self.pf, self.pi = parameters(cfg)
+        self.gp = generator_parameters(cfg.scenario, cfg.task, cfg.robot.radius)
         self.pi[L.MAX_STEPS] = max_steps or 0  # truncation after this many steps (0: none)
         bounds = observation_bounds(cfg).values()
         self.low = np.concatenate([lo for lo, _ in bounds])
@@ -122,10 +131,16 @@ class EpisodeBatch:
         self.outcome = np.zeros((n, L.N_OUTCOME))
         self.flags = np.zeros((n, 4), dtype=bool)
         self.table = np.zeros((n, 2, 3))
+        self.segments = np.zeros((n, 0, 6, 6))
+        self.nodes = np.zeros((n, 0, INTERVALS + 1, N_NODE))
         self.streams = np.zeros((n, 2, N_STREAM), dtype=np.uint64)
         self.cam = np.zeros(N_STREAM, dtype=np.uint64)  # a camera stream's words (scratch)
         self._arrays = None
         self.n_max = 0
+        self.obstacles = np.zeros((n, 0, 3))
+        self.dropout_state = np.zeros((n, 0, 2), dtype=np.int64)
+        self.obstacle_slot = np.zeros((n, 0), dtype=np.int64)
+        self.truth = np.zeros((n, 4, 0))
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
         self.paths: list[Path | None] = [None] * n
         self.everyone = np.arange(n, dtype=np.int64)
@@ -134,29 +149,26 @@ class EpisodeBatch:
         """Grow the per-obstacle arrays to ``n_max`` obstacles (keeping their content)."""
         if n_max <= self.n_max:
             return
-        n, old = self.n, self.n_max
-
-        def grown(name, shape, fill, dtype, axis):
-            new = np.full(shape, fill, dtype=dtype)
-            if old:
-                index = [slice(None)] * new.ndim
-                index[axis] = slice(0, old)
-                new[tuple(index)] = getattr(self, name)
-            return new
-
-        self.obstacles = grown("obstacles", (n, n_max, 3), 0.0, float, 1)
-        self.dropout_state = grown("dropout_state", (n, n_max, 2), 0, np.int64, 1)
-        self.obstacle_slot = grown("obstacle_slot", (n, n_max), -1, np.int64, 1)
-        self.truth = grown("truth", (n, 4, n_max), 0.0, float, 2)
+        self.obstacles = _grown(self.obstacles, 1, n_max)
+        self.dropout_state = _grown(self.dropout_state, 1, n_max)
+        self.obstacle_slot = _grown(self.obstacle_slot, 1, n_max, fill=-1)
+        self.truth = _grown(self.truth, 2, n_max)
+        n = self.n
         self.u = np.zeros((n, 3, n_max))  # each episode's numbers of a frame (scratch)
         self.n_max = n_max
         self._arrays = None
 
     def _table_width(self, width: int) -> None:
+        """Grow the path tables to ``width`` samples."""
         if width > self.table.shape[1]:
-            table = np.zeros((self.n, max(width, int(1.25 * self.table.shape[1])), 3))
-            table[:, : self.table.shape[1]] = self.table
-            self.table = table
+            self.table = _grown(self.table, 1, max(width, int(1.25 * self.table.shape[1])))
+            self._arrays = None
+
+    def _chain_length(self, m: int) -> None:
+        """Grow the path chains to ``m`` segments."""
+        if m > self.segments.shape[1]:
+            self.segments = _grown(self.segments, 1, m)
+            self.nodes = _grown(self.nodes, 1, m)
             self._arrays = None
 
     # ------------------------------------------------------------------ episodes
@@ -183,49 +195,30 @@ class EpisodeBatch:
                 scenario, start = episode_start(options, self.config, self.stream(i))
                 self.load(i, scenario, start)
                 scenarios.append(scenario)
-        else:
-            scenarios = self._start_procedural(episodes)
-        self.first_frames(episodes)
-        return scenarios
+            self.first_frames(episodes)
+            return scenarios
+        return self._start_procedural(episodes)
 
     def _start_procedural(self, episodes: np.ndarray) -> list:
-        """Draw and load procedural scenarios into ``episodes``, from the path start: two kernel
-        calls (the draws, then the loads) per :data:`START_CHUNK` episodes, so that the kernels'
-        concatenated samples stay small."""
+        """Draw procedural scenarios into ``episodes``, load them from their path start and take
+        their first frames, in one kernel call
+        (:func:`~vision_avoid_env.core.episode.start_procedural`; a second when an array must
+        grow for them first)."""
         cfg = self.config
-        scenarios = []
-        for first in range(0, episodes.size, START_CHUNK):
-            chunk = episodes[first : first + START_CHUNK]
-            drawn, arrays = draw_procedurals(
-                self.streams, chunk, cfg.scenario, cfg.task, cfg.robot.radius
-            )
-            self._obstacle_arrays(max(len(scenario.radii) for scenario in drawn))
-            self._table_width(max(scenario.path.x.size for scenario in drawn))
-            for i, scenario in zip(chunk.tolist(), drawn, strict=True):
-                self.paths[i] = scenario.path
-            if (
-                start_episodes(
-                    chunk,
-                    *arrays,
-                    cfg.task.time_limit_factor,
-                    cfg.robot.nominal_speed,
-                    self.pf,
-                    self.pi,
-                    self.pose,
-                    self.counts,
-                    self.table,
-                    self.obstacles,
-                    self.dropout_state,
-                    self.obstacle_slot,
-                    self.slot_obstacle,
-                    self.slot_times,
-                    self.truth,
-                    self.streams,
-                )  # fmt: skip
-                >= 0
-            ):
-                raise ValueError(DISTINCT)
-            scenarios += drawn
+        factor, speed = cfg.task.time_limit_factor, cfg.robot.nominal_speed
+        drawn, started = start_procedural(
+            episodes, self.gp, MAX_ATTEMPTS, MAX_TABLE_POINTS, factor, speed,
+            *self._kernel_arrays(),
+        )  # fmt: skip
+        scenarios = scenarios_of(drawn, cfg.scenario, cfg.task)
+        if not started:  # (a path, chain or obstacle count larger than the arrays hold)
+            segment_at, obstacle_at = drawn[4].tolist(), drawn[10].tolist()
+            self._table_width(int(drawn[6].max()))
+            self._chain_length(max(b - a for a, b in zip(segment_at, segment_at[1:])))
+            self._obstacle_arrays(max(b - a for a, b in zip(obstacle_at, obstacle_at[1:])))
+            start_episodes(episodes, *drawn[2:9], drawn[10], factor, speed, *self._kernel_arrays())
+        for i, scenario in zip(episodes.tolist(), scenarios):
+            self.paths[i] = scenario.path
         return scenarios
 
     def load(self, i: int, scenario, start_pose=None) -> None:
@@ -265,8 +258,8 @@ class EpisodeBatch:
         return (
             self.pf, self.pi, self.distances, self.low, self.high, self.pose, self.counts,
             self.obstacles, self.dropout_state, self.obstacle_slot, self.slot_obstacle,
-            self.slot_times, self.table, self.streams, self.truth, self.obs, self.outcome,
-            self.flags, self.u, self.cam,
+            self.slot_times, self.table, self.segments, self.nodes, self.streams, self.truth,
+            self.obs, self.outcome, self.flags, self.u, self.cam,
         )  # fmt: skip
 
     def first_frames(self, episodes: np.ndarray) -> None:
@@ -308,3 +301,12 @@ class EpisodeBatch:
     def nbytes(self) -> int:
         """Bytes held by the state arrays."""
         return sum(a.nbytes for a in self._kernel_arrays() if isinstance(a, np.ndarray))
+
+
+def _grown(a: np.ndarray, axis: int, size: int, fill=0) -> np.ndarray:
+    """``a`` with its ``axis`` grown to ``size`` (``fill`` after its content)."""
+    shape = list(a.shape)
+    shape[axis] = size
+    out = np.full(shape, fill, dtype=a.dtype)
+    out[(slice(None),) * axis + (slice(0, a.shape[axis]),)] = a
+    return out

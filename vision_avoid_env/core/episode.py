@@ -52,6 +52,7 @@ from .layout import (
     MAX_STEPS,
     N_BOUND,
     N_OBSTACLES,
+    N_SEGMENTS,
     NOISE,
     NOISE_SCALE,
     NOISE_SHIFT,
@@ -81,7 +82,10 @@ from .layout import (
     TERMINATED,
     TIME_CAP,
     TIME_LIMIT,
+    TPSI,
     TRUNCATED,
+    TX,
+    TY,
     V_HALF,
     V_MID,
     VISIBLE,
@@ -100,13 +104,14 @@ from .layout import (
 )
 from .noise import frame_uniforms
 from .pcg64 import advance
+from .procedural import SCENARIO, draw_scenarios
 from .slots import slot_times, update_slots
-from .tracking import preview, project_window, track, write_table
+from .tracking import fill, preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
 
 
 @njit(cache=True, inline="always")
-def moves(episodes, actions, pf, pose, counts, table) -> None:
+def moves(episodes, actions, pf, pose, counts, table, segments, nodes) -> None:
     """Each episode ``i`` of ``episodes``: its action ``(speed, turn)`` (clipped to [-1, 1])
     mapped onto ``(v, r)``, Eq. (3) integrated over ``dt``, its path tracked (``S_OLD`` keeps the
     abscissa before the step)."""
@@ -120,9 +125,12 @@ def moves(episodes, actions, pf, pose, counts, table) -> None:
         pose[i, T] += pf[DT]
         counts[i, STEPS] += 1
         pose[i, S_OLD] = s_old = pose[i, S]
-        pose[i, S], pose[i, CROSS], pose[i, HEADING] = track(
-            table, i, counts[i, LAST], pose[i, DS], x, y, s_old
-        )
+        missing = 0
+        while missing >= 0:  # (a sample not computed yet: compute it, track again)
+            s, cross, heading, missing = track(table, i, counts[i, LAST], pose[i, DS], x, y, s_old)
+            if missing >= 0:
+                fill(table, segments, nodes, counts, pose, i, missing)
+        pose[i, S], pose[i, CROSS], pose[i, HEADING] = s, cross, heading
 
 
 @njit(cache=True)
@@ -245,7 +253,7 @@ def judge(episodes, pose, counts, pf, pi, outcome, flags) -> None:
 
 
 @njit(cache=True, inline="always")
-def observe(episodes, pose, counts, table, distances, low, high, obs) -> None:
+def observe(episodes, pose, counts, table, segments, nodes, distances, low, high, obs) -> None:
     """Each episode's observation after the camera rows (already in ``obs[i]``): ego, path
     part, then every entry clipped to the space's bounds (float32)."""
     a = obs.shape[1] - 8 - 2 * distances.shape[0]  # where the ego part starts
@@ -255,10 +263,14 @@ def observe(episodes, pose, counts, table, distances, low, high, obs) -> None:
         obs[i, a + 3], obs[i, a + 4], obs[i, a + 5] = pose[i, V], pose[i, R], pose[i, CROSS]
         obs[i, a + 6] = wrap_angle(psi - pose[i, HEADING])
         obs[i, a + 7] = pose[i, S] / pose[i, LENGTH]
-        preview(
-            table, i, counts[i, LAST], pose[i, DS], pose[i, LENGTH], pose[i, X], pose[i, Y],
-            math.cos(psi), math.sin(psi), pose[i, S], distances, obs, a + 8,
-        )  # fmt: skip
+        missing, c, sn = 0, math.cos(psi), math.sin(psi)
+        while missing >= 0:  # (as in moves)
+            missing = preview(
+                table, i, counts[i, LAST], pose[i, DS], pose[i, LENGTH], pose[i, X], pose[i, Y],
+                c, sn, pose[i, S], distances, obs, a + 8,
+            )  # fmt: skip
+            if missing >= 0:
+                fill(table, segments, nodes, counts, pose, i, missing)
         for k in range(obs.shape[1]):
             value = obs[i, k]
             if value > high[k]:
@@ -306,8 +318,8 @@ def finite_actions(episodes, actions) -> bool:
 @njit(cache=True)
 def step_episodes(
     episodes, actions, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
-    values, ends,
+    obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome,
+    flags, u, cam, values, ends,
 ) -> int:  # fmt: skip
     """Step every episode of ``episodes`` (int64): move (and track), frame, judge, observe; then
     :func:`gather_outcomes` of every episode into ``values`` and ``ends``, whose count of episodes
@@ -319,20 +331,21 @@ def step_episodes(
     step when the rules were calls inside one loop over episodes."""
     if not finite_actions(episodes, actions):
         return -1
-    moves(episodes, actions, pf, pose, counts, table)
+    moves(episodes, actions, pf, pose, counts, table, segments, nodes)
     camera_frames(
         episodes, pf, pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times,
         streams, truth, obs, outcome, u, cam,
     )  # fmt: skip
     judge(episodes, pose, counts, pf, pi, outcome, flags)
-    observe(episodes, pose, counts, table, distances, low, high, obs)
+    observe(episodes, pose, counts, table, segments, nodes, distances, low, high, obs)
     return gather_outcomes(pose, outcome, flags, values, ends)
 
 
 @njit(cache=True)
 def reset_frames(
     episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, streams, truth, obs, outcome, flags, u, cam,
+    obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome,
+    flags, u, cam,
 ):  # fmt: skip
     """The first frame of each episode in ``episodes`` (just loaded, at rest): camera frame,
     clearance and cost, zero rewards, the observation."""
@@ -348,7 +361,7 @@ def reset_frames(
         outcome[i, COST] = 1.0 if clearance < pf[SAFETY] else 0.0
         for k in range(flags.shape[1]):
             flags[i, k] = False
-    observe(episodes, pose, counts, table, distances, low, high, obs)
+    observe(episodes, pose, counts, table, segments, nodes, distances, low, high, obs)
 
 
 @njit(cache=True)
@@ -356,22 +369,40 @@ def start_episode(
     i, x, y, psi, ds, length, centres, radii, start, lo, hi, time_limit, pf, pi, pose, counts,
     table, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
 ) -> bool:  # fmt: skip
-    """Load episode ``i`` at rest on a path (samples ``x, y, psi`` of spacing ``ds``) with
-    obstacles ``centres`` (n, 2) and ``radii``, from ``start`` ``(x, y, psi)``: its projection on
-    the path (samples ``lo:hi`` searched), clocks, slots and truth zeroed; then it draws, from
-    its generator, the drop-out model's initial states and starts its first block of camera
-    numbers. False, changing nothing but the table's rows (drawing nothing), when the path
-    cannot be tracked (two consecutive points coincide)."""
+    """Load episode ``i`` at rest on a tabulated path (samples ``x, y, psi`` of spacing ``ds``)
+    from ``start`` ``(x, y, psi)``, its projection on the path found among the samples
+    ``lo:hi`` (:func:`start_at` for the rest). False, changing nothing but the table's rows
+    (drawing nothing), when the path cannot be tracked (two consecutive points coincide)."""
     if not write_table(x, y, psi, table[i]):
         return False
-    size, n = x.shape[0], radii.shape[0]
+    size = x.shape[0]
+    counts[i, N_SEGMENTS] = 0
+    s, cross, heading = project_window(x, y, psi, ds, length, start[0], start[1], lo, hi)
+    start_at(
+        i, start[0], start[1], start[2], s, cross, heading, x[size - 1], y[size - 1], ds, size,
+        time_limit, centres, radii, pf, pi, pose, counts, obstacles, dropout, obstacle_slot,
+        slot_obstacle, times, truth, streams,
+    )  # fmt: skip
+    return True
+
+
+@njit(cache=True)
+def start_at(
+    i, x, y, psi, s, cross, heading, goal_x, goal_y, ds, size, time_limit, centres, radii, pf,
+    pi, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
+) -> None:  # fmt: skip
+    """Start episode ``i`` (its path in the table) at rest at ``(x, y, psi)``, projected at
+    ``(s, cross, heading)``, with obstacles ``centres`` (n, 2) and ``radii``: clocks, slots and
+    truth zeroed; then it draws, from its generator, the drop-out model's initial states and
+    starts its first block of camera numbers."""
+    n = radii.shape[0]
     p = pose[i]
     p[:] = 0.0
-    p[X], p[Y], p[PSI] = start[0], start[1], start[2]
-    p[S], p[CROSS], p[HEADING] = project_window(x, y, psi, ds, length, p[X], p[Y], lo, hi)
+    p[X], p[Y], p[PSI] = x, y, psi
+    p[S], p[CROSS], p[HEADING] = s, cross, heading
     p[TIME_LIMIT] = time_limit
-    p[GOAL_X], p[GOAL_Y] = x[size - 1], y[size - 1]
-    p[LENGTH], p[DS] = length, ds
+    p[GOAL_X], p[GOAL_Y] = goal_x, goal_y
+    p[LENGTH], p[DS] = (size - 1) * ds, ds
     c = counts[i]
     c[STEPS], c[N_OBSTACLES], c[LAST], c[ROW], c[N_BOUND] = 0, n, size - 2, 0, 0
     obstacles[i] = 0.0
@@ -387,36 +418,71 @@ def start_episode(
     slot_obstacle[i] = -1
     times[i] = 0.0
     truth[i] = 0.0
-    return True
-
-
-#: Half-width (m) of the window around s = 0 searched for a start on the path's first sample
-#: (as :meth:`~vision_avoid_env.paths.Path.project`'s default window).
-PROJECTION_WINDOW = 5.0
 
 
 @njit(cache=True)
 def start_episodes(
-    episodes, samples, path_at, steps, centres, radii, obstacle_at, time_factor, speed, pf, pi,
-    pose, counts, table, obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
-) -> int:  # fmt: skip
-    """:func:`start_episode` of each of ``episodes`` from its path's start, on the scenarios of
-    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (concatenated: episode ``k``'s path
-    ``samples[:, path_at[k]:path_at[k + 1]]``, its obstacles ``obstacle_at[k]:obstacle_at[k + 1]``),
-    with the time limit ``time_factor length / speed``. Returns -1, or the position in
-    ``episodes`` of the first path that cannot be tracked."""
-    start = np.empty(3)
+    episodes, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii, obstacle_at,
+    time_factor, speed, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
+    obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome,
+    flags, u, cam,
+) -> None:  # fmt: skip
+    """Start each of ``episodes`` from its path's start (:func:`start_at`) on the scenarios of
+    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (concatenated: episode ``k``'s chain
+    rows ``segment_at[k]:segment_at[k + 1]`` of ``drawn_segments`` and ``drawn_nodes``, its
+    obstacles ``obstacle_at[k]:obstacle_at[k + 1]``), with the time limit ``time_factor length /
+    speed``, then take their first frames (:func:`reset_frames`). The chain goes into the
+    batch and its table is computed as the robot reads it (:mod:`~vision_avoid_env.core.tracking`):
+    at the start only the first samples and the goal."""
     for k in range(episodes.shape[0]):
-        a, b, ds = path_at[k], path_at[k + 1], steps[k]
-        x, y, psi = samples[0, a:b], samples[1, a:b], samples[2, a:b]
-        length = (b - a - 1) * ds
-        start[0], start[1], start[2] = x[0], y[0], psi[0]
-        hi = min(b - a, int(PROJECTION_WINDOW / ds) + 2)  # the closest point is s = 0: local
+        i, a, b, ds, size = episodes[k], segment_at[k], segment_at[k + 1], steps[k], sizes[k]
+        segments[i, : b - a], nodes[i, : b - a] = drawn_segments[a:b], drawn_nodes[a:b]
+        counts[i, N_SEGMENTS], counts[i, LAST] = b - a, size - 2
+        pose[i, DS] = ds
+        table[i, :size, TX] = np.nan
+        fill(table, segments, nodes, counts, pose, i, 0)
+        fill(table, segments, nodes, counts, pose, i, size - 1)
         c, d = obstacle_at[k], obstacle_at[k + 1]
-        if not start_episode(
-            episodes[k], x, y, psi, ds, length, centres[c:d], radii[c:d], start, 0, hi,
-            time_factor * length / speed, pf, pi, pose, counts, table, obstacles, dropout,
-            obstacle_slot, slot_obstacle, times, truth, streams,
-        ):  # fmt: skip
-            return k
-    return -1
+        start_at(
+            i, table[i, 0, TX], table[i, 0, TY], table[i, 0, TPSI], 0.0, 0.0, table[i, 0, TPSI],
+            table[i, size - 1, TX], table[i, size - 1, TY], ds, size,
+            time_factor * (size - 1) * ds / speed, centres[c:d], radii[c:d], pf, pi, pose, counts,
+            obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
+        )  # fmt: skip
+    reset_frames(
+        episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout, obstacle_slot,
+        slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome, flags, u, cam,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def start_procedural(
+    episodes, gp, max_attempts, max_points, time_factor, speed, pf, pi, distances, low, high,
+    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, table, segments,
+    nodes, streams, truth, obs, outcome, flags, u, cam,
+):  # fmt: skip
+    """Draw the procedural scenarios of ``episodes`` from their generators
+    (:func:`~vision_avoid_env.core.procedural.draw_scenarios` with the generator's parameters
+    ``gp``) and, when every one was drawn and fits the batch's arrays, start them
+    (:func:`start_episodes`) in the same call: ``(drawn, started)``, ``drawn`` the draws' output
+    (for the scenarios' objects, or the refusal), ``started`` False when the arrays must grow
+    first (the caller grows them and calls :func:`start_episodes`)."""
+    drawn = draw_scenarios(streams, episodes, gp, max_attempts, max_points)
+    found, k, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii = drawn[:9]
+    obstacle_at = drawn[10]
+    if found != SCENARIO:
+        return drawn, False
+    for e in range(k):
+        if (
+            sizes[e] > table.shape[1]
+            or segment_at[e + 1] - segment_at[e] > segments.shape[1]
+            or obstacle_at[e + 1] - obstacle_at[e] > obstacles.shape[1]
+        ):
+            return drawn, False
+    start_episodes(
+        episodes, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii,
+        obstacle_at, time_factor, speed, pf, pi, distances, low, high, pose, counts, obstacles,
+        dropout, obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs,
+        outcome, flags, u, cam,
+    )  # fmt: skip
+    return drawn, True

@@ -14,7 +14,7 @@ indices (module-level integers, which numba compiles as constants).
      - robot state, path tracking, clocks (below)
    * - ``counts``
      - int64 (N, :data:`N_COUNTS`)
-     - steps, obstacles, last segment, block row, bound slots
+     - steps, obstacles, last table segment, block row, bound slots, chain segments
    * - ``obstacles``
      - float64 (N, n_max, 3)
      - ``CX``, ``CY`` (m), ``RADIUS`` (m); padded rows unused
@@ -38,7 +38,13 @@ indices (module-level integers, which numba compiles as constants).
      - ``LAST_SEEN``, ``BOUND_AT`` (s, slot clock ``NOW``)
    * - ``table``
      - float64 (N, width, 3)
-     - path samples: ``TX``, ``TY`` (m), ``TPSI`` (rad)
+     - path samples: ``TX``, ``TY`` (m), ``TPSI`` (rad); NaN until computed
+   * - ``segments``
+     - float64 (N, m_max, 6, 6)
+     - the path's quintic chain (:mod:`~vision_avoid_env.core.quintic`)
+   * - ``nodes``
+     - float64 (N, m_max, ``INTERVALS + 1``, 3)
+     - its arclength nodes
    * - ``streams``
      - uint64 (N, 2, :data:`~vision_avoid_env.core.pcg64.N_STREAM`)
      - PCG64 states: ``GEN`` the episode's generator, ``CAM`` the camera's place in its block
@@ -49,7 +55,10 @@ indices (module-level integers, which numba compiles as constants).
      - bool (N, 4)
      - ``TERMINATED``, ``TRUNCATED``, ``SUCCESS``, ``COLLISION`` of the last step
 
-Path tables are padded to the longest path loaded so far; the random streams are described in
+Path tables are padded to the longest path loaded so far. A tabulated path (the paper's, a
+scenario passed to ``reset``) is written whole at load; a procedural path is loaded as its chain
+(``N_SEGMENTS`` segments) and its samples are computed as the robot first reads them
+(:mod:`~vision_avoid_env.core.tracking`). The random streams are described in
 :mod:`vision_avoid_env.core`.
 
 Parameters of the configuration travel as two small vectors, ``pf`` (float64, :data:`N_PF`) and
@@ -63,8 +72,8 @@ X, Y, PSI, V, R, T, S, CROSS, HEADING, TIME_LIMIT, GOAL_X, GOAL_Y, LENGTH, DS, N
 )
 N_POSE = 16
 # counts
-STEPS, N_OBSTACLES, LAST, ROW, N_BOUND = range(5)
-N_COUNTS = 5
+STEPS, N_OBSTACLES, LAST, ROW, N_BOUND, N_SEGMENTS = range(6)
+N_COUNTS = 6
 # obstacles
 CX, CY, RADIUS = range(3)
 # truth rows

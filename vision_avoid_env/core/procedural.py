@@ -1,24 +1,25 @@
 """The procedural scenario generator's draws and checks, as kernels on the episode's PCG64 stream.
 
 :func:`draw_scenario` makes attempts until one passes (or gives up, with the reason the attempts
-broke most), each attempt two steps with the path's headings between them
-(:func:`~vision_avoid_env.core.quintic.headings`):
+broke most), each attempt two steps:
 
 1. :func:`draw_attempt`: the obstacle count ``n``, the true radii ``L_i`` (some drawn oversize,
    above ``L_max``), each danger zone's slack and so the abscissae ``s_i`` the zones are placed
    beside; then the path, a random walk of waypoints (chords and heading changes) long enough for
    the zones, the lead-in and the lead-out, joined by G2 quintic segments
-   (:mod:`~vision_avoid_env.core.quintic`) and tabulated over its first ``length`` metres; the
-   attempt is refused when the path's curvature exceeds the generator's bound.
+   (:mod:`~vision_avoid_env.core.quintic`) and kept over its first ``length`` metres; the
+   attempt is refused when the path's curvature, at the nodes of its arclength, exceeds the
+   generator's bound.
 2. :func:`place_obstacles`: each centre offset from the path point at ``s_i`` along the normal
-   by a uniform fraction of ``L_i + d`` (so the undeformed path crosses every danger zone), then
-   the layout checks (:func:`layout_fault`): danger zones apart by ``gap``, start and goal outside
-   every zone, the path crossing each zone.
+   by a uniform fraction (at most :data:`MAX_OFFSET`) of ``L_i + d``, so that the undeformed
+   path crosses every danger zone (at ``s_i``), then the layout checks (:func:`layout_fault`):
+   danger zones apart by ``gap``, start and goal outside every zone.
 
-Every number comes from the stream (:mod:`~vision_avoid_env.core.pcg64`) in the order of the
-pure-Python generator this replaced, through the same floating-point operations, so that a seed
-gives the same scenario bit for bit (the ids stay ``-v0``; ``tests/test_scenarios.py`` checks
-recorded scenarios).
+The draws are those of the generator of the ``-v0`` ids, in the same order; the path is no
+longer tabulated when it is drawn (the env samples it as the robot advances), its arclength has
+:data:`~vision_avoid_env.core.quintic.INTERVALS` Simpson intervals per segment and the curvature
+bound is checked at their nodes, so scenarios differ from ``-v0``'s (the ids are ``-v1``;
+``tests/test_scenarios.py`` checks recorded scenarios).
 
 Parameters travel in ``gp`` (float64, :data:`N_GP`, built by
 :func:`vision_avoid_env.scenarios.generator_parameters`).
@@ -33,7 +34,7 @@ from numba import njit
 
 from .layout import GEN
 from .pcg64 import bounded, next_double, uniform
-from .quintic import chain_rows, chain_table, curvature, headings
+from .quintic import ARC, INTERVALS, N_NODE, chain_nodes, chain_point, chain_rows, curviest, grid
 
 # gp: the generator's parameters
 (
@@ -62,10 +63,10 @@ MAX_OFFSET = 0.8
 #: Outcomes of :func:`draw_attempt` besides a path to place obstacles on.
 DRAWN, CURVED, CUSP = 0, 1, 2
 #: Outcomes of :func:`layout_fault`: the layout passes, or the first rule it breaks.
-LAYOUT_OK, FAULT_GAP, FAULT_ENDS, FAULT_MISS = 0, 1, 2, 3
+LAYOUT_OK, FAULT_GAP, FAULT_ENDS = 0, 1, 2
 #: Outcomes of :func:`draw_scenario`: a scenario, a cusp, paths too long to draw (over the
 #: table points allowed), or no valid attempt in the attempts allowed; and of
-#: :func:`draw_scenarios`, a path table with a value that is not finite.
+#: :func:`draw_scenarios`, a path whose nodes are not finite.
 SCENARIO, SCENARIO_CUSP, TOO_LONG, NO_SCENARIO, NOT_FINITE = 0, 1, 2, 3, 4
 #: Columns of :func:`draw_scenario`'s refusal counts: too curved, then the layout faults.
 REFUSED_CURVED = 0
@@ -139,63 +140,41 @@ def _grown(a, size):
 @njit(cache=True)
 def draw_attempt(stream, gp):
     """Step 1 of an attempt (module docstring): ``(outcome, radii, oversize, danger_radii, s_obs,
-    table, step, kappa)``; ``table`` the path's rows ``x, y, x', y', x'', y''`` of spacing
-    ``step``. ``outcome`` is ``DRAWN``, ``CURVED`` (refused: too curved) or ``CUSP`` (the
-    waypoints gave a cusp, which the pure-Python generator raised on)."""
+    segments, nodes, step, size)``, the path's chain (:mod:`~vision_avoid_env.core.quintic`) and
+    its table's spacing and size. ``outcome`` is ``DRAWN``, ``CURVED`` (refused: too curved) or
+    ``CUSP`` (the waypoints gave a cusp)."""
     radii, oversize, r_d, s_obs, length = draw_obstacles(stream, gp)
-    rows, longest = chain_rows(random_waypoints(stream, gp, length))
-    table, step = chain_table(rows, longest, gp[DS], length)
-    kappa = np.empty(table.shape[1])
-    if table.shape[1] == 0:
-        return CUSP, radii, oversize, r_d, s_obs, table, step, kappa
-    curvature(table, kappa)
-    high, low = kappa.max(), kappa.min()  # (NaN when a kappa is: then not refused, as NumPy's)
-    outcome = CURVED if high > gp[MAX_CURVATURE] or low < -gp[MAX_CURVATURE] else DRAWN
-    return outcome, radii, oversize, r_d, s_obs, table, step, kappa
+    segments = chain_rows(random_waypoints(stream, gp, length))
+    nodes = chain_nodes(segments)
+    if nodes.shape[0] == 0:
+        return CUSP, radii, oversize, r_d, s_obs, segments, nodes, 0.0, 0
+    step, size = grid(nodes, gp[DS], length)
+    curved = not curviest(nodes, (size - 1) * step) <= gp[MAX_CURVATURE]
+    outcome = CURVED if curved else DRAWN
+    return outcome, radii, oversize, r_d, s_obs, segments, nodes, step, size
 
 
 @njit(cache=True)
-def interpolate(x, y, psi, ds, s):
-    """``(x, y, psi)`` of a table of spacing ``ds`` at abscissa ``s`` (clipped to the path) by
-    ``numpy.interp``'s rule on the grid ``k ds``."""
-    size = x.shape[0]
-    s = min(max(s, 0.0), (size - 1) * ds)
-    j = min(int(s / ds), size - 1)
-    while j > 0 and j * ds > s:
-        j -= 1
-    while j + 1 < size and (j + 1) * ds <= s:
-        j += 1
-    if j == size - 1 or j * ds == s:
-        return x[j], y[j], psi[j]
-    out = np.empty(3)
-    for row, a in enumerate((x, y, psi)):
-        slope = (a[j + 1] - a[j]) / ((j + 1) * ds - j * ds)
-        out[row] = slope * (s - j * ds) + a[j]
-        if math.isnan(out[row]):
-            out[row] = slope * (s - (j + 1) * ds) + a[j + 1]
-    return out[0], out[1], out[2]
-
-
-@njit(cache=True)
-def place_obstacles(stream, x, y, psi, ds, r_d, s_obs, gp):
+def place_obstacles(stream, segments, nodes, step, size, r_d, s_obs, gp):
     """Step 2 of an attempt (module docstring): ``(fault, centres)``, the centres (n, 2) offset
     from the path at ``s_obs`` and :func:`layout_fault` of the layout."""
-    n = r_d.shape[0]
+    n, m = r_d.shape[0], nodes.shape[0]
     centres = np.empty((n, 2))
     for j in range(n):
-        px, py, heading = interpolate(x, y, psi, ds, s_obs[j])
+        px, py, heading = chain_point(segments[None], nodes[None], 0, m, s_obs[j])
         offset = uniform(stream, -MAX_OFFSET, MAX_OFFSET) * r_d[j]
         centres[j, 0] = px - offset * math.sin(heading)
         centres[j, 1] = py + offset * math.cos(heading)
-    return layout_fault(x, y, ds, centres, r_d, s_obs, gp), centres
+    start = chain_point(segments[None], nodes[None], 0, m, 0.0)
+    goal = chain_point(segments[None], nodes[None], 0, m, (size - 1) * step)
+    return layout_fault(start, goal, centres, r_d, gp), centres
 
 
 @njit(cache=True)
-def layout_fault(x, y, ds, centres, r_d, s_obs, gp) -> int:
-    """``LAYOUT_OK`` if danger zones (radii ``r_d``) are apart by ``gap`` (else ``FAULT_GAP``), the
-    start and the goal outside every zone by the robot radius plus the goal tolerance (else
-    ``FAULT_ENDS``), and some table point inside each zone (else ``FAULT_MISS``; zone ``i`` was
-    placed beside abscissa ``s_obs[i]``: that point is tried first)."""
+def layout_fault(start, goal, centres, r_d, gp) -> int:
+    """``LAYOUT_OK`` if danger zones (radii ``r_d``) are apart by ``gap`` (else ``FAULT_GAP``) and
+    the ``start`` and the ``goal`` (points ``(x, y, ...)``) outside every zone by the robot
+    radius plus the goal tolerance (else ``FAULT_ENDS``)."""
     n = r_d.shape[0]
     for i in range(n):
         for j in range(n):
@@ -203,58 +182,45 @@ def layout_fault(x, y, ds, centres, r_d, s_obs, gp) -> int:
                 dist = math.hypot(centres[i, 0] - centres[j, 0], centres[i, 1] - centres[j, 1])
                 if dist < r_d[i] + r_d[j] + gp[GAP]:
                     return FAULT_GAP
-    last = x.shape[0] - 1
-    for k in (0, last):
+    for end in (start, goal):
         for j in range(n):
-            to_end = math.hypot(centres[j, 0] - x[k], centres[j, 1] - y[k])
+            to_end = math.hypot(centres[j, 0] - end[0], centres[j, 1] - end[1])
             if to_end <= r_d[j] + gp[ROBOT_RADIUS] + gp[GOAL_TOLERANCE]:
                 return FAULT_ENDS
-    for j in range(n):
-        k = min(int(s_obs[j] / ds), last)
-        if math.hypot(x[k] - centres[j, 0], y[k] - centres[j, 1]) < r_d[j]:
-            continue
-        closest = math.inf
-        for k in range(last + 1):
-            closest = min(closest, math.hypot(x[k] - centres[j, 0], y[k] - centres[j, 1]))
-        if not closest < r_d[j]:
-            return FAULT_MISS
     return LAYOUT_OK
 
 
 @njit(cache=True)
 def draw_scenario(stream, gp, max_attempts, max_points):
     """Attempts (:func:`draw_attempt`, :func:`place_obstacles`) until one passes:
-    ``(outcome, table, psi, kappa, step, centres, radii, oversize, refused, longest)``.
+    ``(outcome, segments, nodes, step, size, centres, radii, oversize, refused, longest)``.
 
-    ``table`` holds the path's rows ``x, y, x', y', ...`` of spacing ``step``, ``psi`` and
-    ``kappa`` its headings and curvature; ``refused`` (4,) counts the attempts refused, too curved
-    (:data:`REFUSED_CURVED`) and by layout fault; ``longest`` is the last table's length (m, for
-    ``TOO_LONG``). The outcome is ``SCENARIO``, ``SCENARIO_CUSP``, ``TOO_LONG`` (more than
-    ``max_points`` table points over the attempts: it binds only for kilometre-long paths) or
-    ``NO_SCENARIO`` (after ``max_attempts``); the arrays are empty unless ``SCENARIO``."""
-    refused = np.zeros(4, dtype=np.int64)
+    ``segments`` and ``nodes`` are the path's chain, ``step`` and ``size`` its table's spacing
+    and size; ``refused`` (3,) counts the attempts refused, too curved (:data:`REFUSED_CURVED`)
+    and by layout fault; ``longest`` is the last table's length (m, for ``TOO_LONG``). The
+    outcome is ``SCENARIO``, ``SCENARIO_CUSP``, ``TOO_LONG`` (more than ``max_points`` table
+    points over the attempts: it binds only for kilometre-long paths) or ``NO_SCENARIO`` (after
+    ``max_attempts``); the arrays are empty unless ``SCENARIO``."""
+    refused = np.zeros(3, dtype=np.int64)
     points = 0
-    empty, none = np.zeros((6, 0)), np.zeros(0)
+    none_s, none_n = np.zeros((0, 6, 6)), np.zeros((0, INTERVALS + 1, N_NODE))
     for _ in range(max_attempts):
-        outcome, radii, oversize, r_d, s_obs, table, step, kappa = draw_attempt(stream, gp)
-        points += table.shape[1]  # (a cusp's table is empty)
+        outcome, radii, oversize, r_d, s_obs, segments, nodes, step, size = draw_attempt(stream, gp)
+        points += size  # (a cusp's is 0)
         if outcome == CUSP or points > max_points:
-            code, longest = (
-                (SCENARIO_CUSP, 0.0) if outcome == CUSP else (TOO_LONG, table.shape[1] * step)
-            )
+            code, longest = (SCENARIO_CUSP, 0.0) if outcome == CUSP else (TOO_LONG, size * step)
             none2 = np.zeros((0, 2))
-            return code, empty, none, none, step, none2, radii, oversize, refused, longest
+            return code, none_s, none_n, step, 0, none2, radii, oversize, refused, longest
         if outcome == CURVED:
             refused[REFUSED_CURVED] += 1
             continue
-        psi = headings(table[2], table[3])
-        fault, centres = place_obstacles(stream, table[0], table[1], psi, step, r_d, s_obs, gp)
+        fault, centres = place_obstacles(stream, segments, nodes, step, size, r_d, s_obs, gp)
         if fault == LAYOUT_OK:
-            return SCENARIO, table, psi, kappa, step, centres, radii, oversize, refused, 0.0
+            return SCENARIO, segments, nodes, step, size, centres, radii, oversize, refused, 0.0
         refused[fault] += 1
     return (
-        NO_SCENARIO, empty, none, none, 0.0, np.zeros((0, 2)), none, np.zeros(0, np.bool_),
-        refused, 0.0,
+        NO_SCENARIO, none_s, none_n, 0.0, 0, np.zeros((0, 2)), np.zeros(0),
+        np.zeros(0, np.bool_), refused, 0.0,
     )  # fmt: skip
 
 
@@ -262,50 +228,43 @@ def draw_scenario(stream, gp, max_attempts, max_points):
 def draw_scenarios(streams, episodes, gp, max_attempts, max_points):
     """:func:`draw_scenario` for each episode of ``episodes`` in turn, from its generator
     ``streams[i, GEN]`` (``streams`` (N, 2, N_STREAM)), until one draws none: ``(outcome, drawn,
-    samples, path_at, steps, centres, radii, oversize, obstacle_at, refused, longest)``.
+    segments, nodes, segment_at, steps, sizes, centres, radii, oversize, obstacle_at, refused,
+    longest)``.
 
-    The first ``drawn`` episodes' scenarios are concatenated: episode ``k``'s path samples (rows
-    ``x, y, psi, kappa``) are ``samples[:, path_at[k]:path_at[k + 1]]`` of spacing ``steps[k]``,
-    its obstacles rows ``obstacle_at[k]:obstacle_at[k + 1]`` of ``centres``, ``radii`` and
-    ``oversize``. ``outcome`` is ``SCENARIO`` when every episode drew one (with finite samples),
-    else that of the episode that drew none (``refused`` and ``longest`` are its) or
-    ``NOT_FINITE``."""
+    The first ``drawn`` episodes' scenarios are concatenated: episode ``k``'s path chain is rows
+    ``segment_at[k]:segment_at[k + 1]`` of ``segments`` and ``nodes``, its table ``sizes[k]``
+    samples of spacing ``steps[k]``, its obstacles rows ``obstacle_at[k]:obstacle_at[k + 1]`` of
+    ``centres``, ``radii`` and ``oversize``. ``outcome`` is ``SCENARIO`` when every episode drew
+    one (with finite nodes), else that of the episode that drew none (``refused`` and
+    ``longest`` are its) or ``NOT_FINITE``."""
     k = episodes.shape[0]
-    path_at = np.zeros(k + 1, dtype=np.int64)
+    segment_at = np.zeros(k + 1, dtype=np.int64)
     obstacle_at = np.zeros(k + 1, dtype=np.int64)
-    steps = np.zeros(k)
-    samples = np.empty((4, 2048 * k))
+    steps, sizes = np.zeros(k), np.zeros(k, dtype=np.int64)
+    segments, nodes = np.empty((8 * k, 6, 6)), np.empty((8 * k, INTERVALS + 1, N_NODE))
     m = k * int(gp[N_MAX])
     centres, radii, oversize = np.empty((m, 2)), np.empty(m), np.empty(m, dtype=np.bool_)
-    refused, longest = np.zeros(4, dtype=np.int64), 0.0
+    refused, longest = np.zeros(3, dtype=np.int64), 0.0
     outcome = SCENARIO
     drawn = 0
     for e in range(k):
         stream = streams[episodes[e], GEN]
-        outcome, table, psi, kappa, step, c, r, big, refused, longest = draw_scenario(
+        outcome, seg, nod, step, size, c, r, big, refused, longest = draw_scenario(
             stream, gp, max_attempts, max_points
         )
         if outcome != SCENARIO:
             break
-        a, size = path_at[e], psi.shape[0]
-        if a + size > samples.shape[1]:
-            grown = np.empty((4, 2 * (a + size)))
-            grown[:, :a] = samples[:, :a]
-            samples = grown
-        finite = True
-        for j in range(size):
-            x, y, heading, bend = table[0, j], table[1, j], psi[j], kappa[j]
-            samples[0, a + j], samples[1, a + j], samples[2, a + j], samples[3, a + j] = (
-                x,
-                y,
-                heading,
-                bend,
-            )
-            finite &= math.isfinite(x + y + heading + bend)
-        if not finite:
+        if not math.isfinite(nod[seg.shape[0] - 1, INTERVALS, ARC]):  # (any speed: their sum)
             outcome = NOT_FINITE
             break
-        path_at[e + 1], steps[e] = a + size, step
+        a, count = segment_at[e], seg.shape[0]
+        if a + count > segments.shape[0]:
+            grown_s = np.empty((2 * (a + count), 6, 6))
+            grown_n = np.empty((2 * (a + count), INTERVALS + 1, N_NODE))
+            grown_s[:a], grown_n[:a] = segments[:a], nodes[:a]
+            segments, nodes = grown_s, grown_n
+        segments[a : a + count], nodes[a : a + count] = seg, nod
+        segment_at[e + 1], steps[e], sizes[e] = a + count, step, size
         b, n = obstacle_at[e], r.shape[0]
         for j in range(n):
             centres[b + j, 0], centres[b + j, 1] = c[j, 0], c[j, 1]
@@ -313,6 +272,6 @@ def draw_scenarios(streams, episodes, gp, max_attempts, max_points):
         obstacle_at[e + 1] = b + n
         drawn += 1
     return (
-        outcome, drawn, samples, path_at, steps, centres, radii, oversize, obstacle_at, refused,
-        longest,
+        outcome, drawn, segments, nodes, segment_at, steps, sizes, centres, radii, oversize,
+        obstacle_at, refused, longest,
     )  # fmt: skip

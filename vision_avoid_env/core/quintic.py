@@ -1,13 +1,24 @@
-"""The quintic path table: arclength of chained quintic segments and their samples on a grid.
+"""The quintic path: chained G2 quintic segments, their arclength nodes and their samples.
 
 A path (:meth:`vision_avoid_env.paths.Path.from_waypoints`) is a chain of ``m`` quintic
-segments; ``rows`` (6 powers, 6 rows, m) holds the coefficients of ``x, y, x', y', x'', y''`` of
-each segment in its parameter ``u in [0, 1]``, powers first (Horner's order). These kernels are
-the table's two loops: the arclength ``S_i(u)`` of each segment by Simpson's rule on a uniform
-``u`` grid (:func:`arclength_nodes`), and the grid arclengths' parameters, found by linear
-inversion of ``S`` along the chain, with the six rows evaluated there (:func:`tabulate`). They
-repeat the operations of NumPy's vectorised form one sample at a time (``np.interp``'s rule
-included), so paths come out the same to the last bit.
+segments. ``segments`` (m, 6 rows, 6 powers) holds the coefficients of ``x, y, x', y', x'', y''``
+of each segment in its parameter ``u in [0, 1]``, powers first (Horner's order)
+(:func:`chain_rows`). ``nodes`` (m, :data:`INTERVALS` + 1, :data:`N_NODE`) holds, at
+``u_j = j / INTERVALS`` of each segment, the chain's arclength ``ARC``, the speed ``|c'(u_j)|``
+(``SPEED``), the unwrapped heading (``NODE_PSI``) and the curvature (``NODE_KAPPA``)
+(:func:`chain_nodes`: Simpson's rule on each interval).
+
+A point of the chain at an arclength ``s`` (:func:`point`) lies in one node interval
+(:func:`locate`): its parameter ``u(s)`` is the cubic Hermite interpolation of the inverse of
+the arclength between the interval's nodes (slopes ``1 / |c'|``), its position the quintic at
+``u``, its heading the cubic Hermite interpolation of the nodes' headings (slopes the
+curvature). A path's table is its points at ``s_k = k ds``, each computed in its interval
+(:func:`interval_samples`): all at once for a :class:`~vision_avoid_env.paths.Path`
+(:func:`chain_samples`), or as the robot first reads them for an episode of the env
+(:mod:`~vision_avoid_env.core.tracking`), so that a reset computes only the samples it reads.
+The functions on points and samples take ``segments`` and ``nodes`` with a leading axis of paths
+(the batch's episodes) and the path's index ``e``, so that one rule serves a path on its own (an
+axis of one) and the batch.
 """
 
 from __future__ import annotations
@@ -17,91 +28,14 @@ import math
 import numpy as np
 from numba import njit
 
-
-@njit(cache=True)
-def arclength_nodes(rows, u, intervals):
-    """Cumulative arclength ``S_i(u_j)`` (m, intervals + 1) of each segment at ``u_j = u[2 j]``.
-
-    ``u`` is the Simpson grid ``k / (2 intervals)``: the speed ``|c'(u)|`` at an interval's ends
-    and midpoint gives its length (error ``O(h^5)``). Returns an empty array when the speed
-    vanishes at a sample (a cusp). The speeds of a segment are one loop without a branch (the
-    cusp check follows it), which the compiler vectorises; each lane rounds as the scalar
-    Horner scheme does, so the nodes are the same to the last bit.
-    """
-    m = rows.shape[2]
-    s = np.zeros((m, intervals + 1))
-    speed = np.empty(u.shape[0])
-    for i in range(m):
-        a, b = rows[:, 2, i], rows[:, 3, i]  # the coefficients of x' and y', powers first
-        for k in range(u.shape[0]):  # (Horner's order)
-            x = u[k]
-            dx = (((a[4] * x + a[3]) * x + a[2]) * x + a[1]) * x + a[0]
-            dy = (((b[4] * x + b[3]) * x + b[2]) * x + b[1]) * x + b[0]
-            speed[k] = math.sqrt(dx * dx + dy * dy)
-        cusp = False
-        for k in range(u.shape[0]):
-            cusp |= speed[k] < 1e-9
-        if cusp:
-            return np.zeros((0, 0))
-        total = 0.0
-        for j in range(intervals):
-            total += (speed[2 * j] + 4.0 * speed[2 * j + 1] + speed[2 * j + 2]) / (6.0 * intervals)
-            s[i, j + 1] = total
-    return s
-
-
-@njit(cache=True)
-def tabulate(rows, starts, s_nodes, u_nodes, grid):
-    """Rows ``x, y, x', y', x'', y''`` (6, len(grid)) of the chain at the grid arclengths.
-
-    Along the chain the parameter ``i + u`` of segment ``i`` grows with the arclength
-    ``starts[i] + S_i(u)``; each grid arclength is mapped to its parameter by linear
-    interpolation between these nodes (``np.interp``: the last node at or below it), then the
-    owning segment's rows are evaluated there.
-    """
-    m, nodes = s_nodes.shape
-    size = m * nodes
-    xp = np.empty(size)
-    fp = np.empty(size)
-    for i in range(m):
-        for j in range(nodes):
-            xp[i * nodes + j] = starts[i] + s_nodes[i, j]
-            fp[i * nodes + j] = i + u_nodes[j]
-    count = grid.shape[0]
-    owners = np.empty(count, dtype=np.int64)
-    params = np.empty(count)
-    j = 0
-    for k in range(count):
-        g = grid[k]
-        while j + 1 < size and xp[j + 1] <= g:
-            j += 1
-        if g >= xp[size - 1]:
-            chain = fp[size - 1]
-        elif g <= xp[0] and not xp[0] == g:
-            chain = fp[0]
-        elif xp[j] == g:
-            chain = fp[j]
-        else:
-            slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
-            chain = slope * (g - xp[j]) + fp[j]
-        owners[k] = owner = min(int(chain), m - 1)
-        params[k] = chain - owner
-    # Each row on each owner's run of grid points, the six coefficients held (Horner's order).
-    out = np.empty((6, count))
-    for row in range(6):
-        k = 0
-        while k < count:
-            owner = owners[k]
-            c0, c1, c2 = rows[0, row, owner], rows[1, row, owner], rows[2, row, owner]
-            c3, c4, c5 = rows[3, row, owner], rows[4, row, owner], rows[5, row, owner]
-            end = k
-            while end < count and owners[end] == owner:
-                end += 1
-            for q in range(k, end):
-                u = params[q]
-                out[row, q] = ((((c5 * u + c4) * u + c3) * u + c2) * u + c1) * u + c0
-            k = end
-    return out
+#: Simpson intervals per segment (:func:`chain_nodes`); nodes at their ends. On the generator's
+#: paths (chords up to 14 m) the arclength is exact to about 1e-7 m and a sample lies within
+#: 1e-6 m of its abscissa (against ``kappa ds^2 / 8 = 2e-5`` m, the table's interpolation error
+#: at the generator's curvature bound; ``tests/test_paths.py`` checks both).
+INTERVALS = 32
+#: Columns of ``nodes``: chain arclength, speed, unwrapped heading, curvature.
+ARC, SPEED, NODE_PSI, NODE_KAPPA = range(4)
+N_NODE = 4
 
 
 #: Veltkamp's splitting factor ``2^27 + 1`` (exact products of doubles, :func:`_exact_square`).
@@ -202,95 +136,228 @@ def segment_coefficients(x0, y0, psi0, kappa0, x1, y1, psi1, kappa1, out) -> boo
 
 @njit(cache=True)
 def chain_rows(waypoints):
-    """The rows of the chain of segments through ``waypoints`` ((m + 1, 4): x, y, psi, kappa):
-    ``(rows, longest)`` with ``rows`` (6 powers, 6 rows x, y, x', y', x'', y'', m) as the module
-    docstring describes and ``longest`` the longest chord (m); ``rows`` is empty (m = 0) when two
-    consecutive waypoints coincide."""
+    """The ``segments`` (m, 6, 6) of the chain through ``waypoints`` ((m + 1, 4): x, y, psi,
+    kappa) as the module docstring describes; empty (m = 0) when two consecutive waypoints
+    coincide."""
     m = waypoints.shape[0] - 1
-    rows = np.zeros((6, 6, m))
+    segments = np.zeros((m, 6, 6))
     coeffs = np.empty((2, 6))
-    longest = 0.0
     for i in range(m):
         a, b = waypoints[i], waypoints[i + 1]
         if not segment_coefficients(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], coeffs):
-            return np.zeros((6, 6, 0)), 0.0
-        longest = max(longest, chord_length(b[0] - a[0], b[1] - a[1]))
+            return np.zeros((0, 6, 6))
         for k in range(6):
-            rows[k, 0, i], rows[k, 1, i] = coeffs[0, k], coeffs[1, k]
+            segments[i, 0, k], segments[i, 1, k] = coeffs[0, k], coeffs[1, k]
         for k in range(5):  # first derivative: (k + 1) a_{k+1}
-            rows[k, 2, i] = coeffs[0, k + 1] * (k + 1.0)
-            rows[k, 3, i] = coeffs[1, k + 1] * (k + 1.0)
+            segments[i, 2, k] = coeffs[0, k + 1] * (k + 1.0)
+            segments[i, 3, k] = coeffs[1, k + 1] * (k + 1.0)
         for k in range(4):  # second derivative: (k + 2) (k + 1) a_{k+2}
             factor = (k + 2.0) * (k + 1.0)
-            rows[k, 4, i] = coeffs[0, k + 2] * factor
-            rows[k, 5, i] = coeffs[1, k + 2] * factor
-    return rows, longest
+            segments[i, 4, k] = coeffs[0, k + 2] * factor
+            segments[i, 5, k] = coeffs[1, k + 2] * factor
+    return segments
 
 
-#: Fewest Simpson intervals per segment in :func:`chain_table`.
-MIN_INTERVALS = 16
+@njit(cache=True, inline="always")
+def _horner(segments, e, i, row, u, degree):
+    """Row ``row`` of segment ``i`` of path ``e`` at ``u`` (its ``degree + 1`` coefficients,
+    Horner's scheme; scalar reads, no row views, in the kernels' hot loops)."""
+    value = segments[e, i, row, degree]
+    for k in range(degree - 1, -1, -1):
+        value = value * u + segments[e, i, row, k]
+    return value
+
+
+@njit(cache=True, inline="always")
+def _curvature(segments, e, i, u, dx, dy):
+    """The curvature ``(x' y'' - y' x'') / |c'|^3`` of segment ``i`` of path ``e`` at ``u``
+    where ``c' = (dx, dy)``."""
+    ddx, ddy = _horner(segments, e, i, 4, u, 3), _horner(segments, e, i, 5, u, 3)
+    speed2 = dx * dx + dy * dy
+    return (dx * ddy - dy * ddx) / (speed2 * math.sqrt(speed2))
+
+
+@njit(cache=True, inline="always")
+def _wrapped(angle):
+    """``angle`` wrapped to [-pi, pi) (a few turns at most: a step between neighbouring nodes)."""
+    while angle >= math.pi:
+        angle -= 2.0 * math.pi
+    while angle < -math.pi:
+        angle += 2.0 * math.pi
+    return angle
 
 
 @njit(cache=True)
-def chain_table(rows, longest, ds, length):
-    """The chain's table on a uniform arclength grid of spacing about ``ds``: ``(table, step)``
-    with ``table`` (6, size) the rows ``x, y, x', y', x'', y''`` at the grid points and ``step``
-    the exact spacing (the total arclength over a whole number of steps); only the first
-    ``length`` metres (rounded to the grid) when ``length >= 0``. ``table`` is empty when the
-    path has a cusp (zero tangent).
+def chain_nodes(segments):
+    """The chain's ``nodes`` (module docstring) of its ``segments`` (m, 6, 6).
 
-    Each segment's arclength is Simpson-integrated with about one interval per ``ds`` of its
-    longest chord (at least :data:`MIN_INTERVALS`), then inverted by :func:`tabulate`.
+    Each interval's length and turn by Simpson's rule (error ``O(h^5)``) on the speed ``|c'|``
+    and the turn rate ``d psi / du = (x' y'' - y' x'') / |c'|^2`` at its ends and midpoint; a
+    segment's heading starts at ``atan2`` of its tangent (within pi of the chain's heading so
+    far) and goes on by the turns; a node's curvature is its turn rate over its speed. Empty
+    (m = 0) when the tangent vanishes at a Simpson point or reverses between two (a cusp).
     """
-    intervals = max(MIN_INTERVALS, math.ceil(longest / ds))
-    u = np.arange(2 * intervals + 1) / (2.0 * intervals)
-    s_nodes = arclength_nodes(rows, u, intervals)
-    if s_nodes.size == 0:
-        return np.zeros((6, 0)), 0.0
-    m = rows.shape[2]
-    starts = np.zeros(m + 1)
+    m, k = segments.shape[0], INTERVALS
+    nodes = np.empty((m, k + 1, N_NODE))
+    speed, turn = np.empty(2 * k + 1), np.empty(2 * k + 1)
+    tx, ty = np.empty(2 * k + 1), np.empty(2 * k + 1)
+    chain = segments[None]
+    total = heading = 0.0
     for i in range(m):
-        starts[i + 1] = starts[i] + s_nodes[i, intervals]
-    total = starts[m]
+        for q in range(2 * k + 1):  # (no branch: the compiler vectorises it)
+            u = q / (2.0 * k)
+            dx, dy = _horner(chain, 0, i, 2, u, 4), _horner(chain, 0, i, 3, u, 4)
+            ddx, ddy = _horner(chain, 0, i, 4, u, 3), _horner(chain, 0, i, 5, u, 3)
+            speed2 = dx * dx + dy * dy
+            speed[q], turn[q] = math.sqrt(speed2), (dx * ddy - dy * ddx) / speed2
+            tx[q], ty[q] = dx, dy
+        for q in range(2 * k + 1):
+            if not speed[q] >= 1e-9 or (q and tx[q] * tx[q - 1] + ty[q] * ty[q - 1] <= 0.0):
+                return np.zeros((0, k + 1, N_NODE))
+        start = math.atan2(ty[0], tx[0])
+        heading = start if i == 0 else heading + _wrapped(start - heading)
+        nodes[i, 0, ARC], nodes[i, 0, NODE_PSI] = total, heading
+        for j in range(k):
+            total += (speed[2 * j] + 4.0 * speed[2 * j + 1] + speed[2 * j + 2]) / (6.0 * k)
+            heading += (turn[2 * j] + 4.0 * turn[2 * j + 1] + turn[2 * j + 2]) / (6.0 * k)
+            nodes[i, j + 1, ARC], nodes[i, j + 1, NODE_PSI] = total, heading
+        for j in range(k + 1):
+            nodes[i, j, SPEED] = speed[2 * j]
+            nodes[i, j, NODE_KAPPA] = turn[2 * j] / speed[2 * j]
+    return nodes
+
+
+@njit(cache=True)
+def grid(nodes, ds, length):
+    """``(step, size)`` of the chain's table: the spacing closest to ``ds`` that divides its
+    arclength into whole steps, and the number of samples over the first ``length`` metres
+    (rounded to the grid; the whole chain when ``length < 0``)."""
+    total = nodes[nodes.shape[0] - 1, INTERVALS, ARC]
     n = max(2, int(np.rint(total / ds)) + 1)
     step = total / (n - 1)
-    kept = n if length < 0.0 else min(n, max(2, int(np.rint(length / step)) + 1))
-    grid = np.arange(kept) * step
-    if kept == n:
-        grid[kept - 1] = total
-    return tabulate(rows, starts, s_nodes, u[::2].copy(), grid), step
+    size = n if length < 0.0 else min(n, max(2, int(np.rint(length / step)) + 1))
+    return step, size
+
+
+@njit(cache=True, inline="always")
+def clipped(nodes, e, m, s):
+    """Arclength ``s`` clipped to path ``e``'s chain (``m`` segments)."""
+    return min(max(s, 0.0), nodes[e, m - 1, INTERVALS, ARC])
+
+
+@njit(cache=True, inline="always")
+def locate(nodes, e, m, s):
+    """``(i, j)``: the segment and node interval of path ``e`` (``m`` segments) holding
+    arclength ``s`` (clipped), by bisection: the last node at or below ``s``."""
+    i = 0
+    while i + 1 < m and nodes[e, i + 1, 0, ARC] <= s:
+        i += 1
+    lo, hi = 0, INTERVALS
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if nodes[e, i, mid, ARC] <= s:
+            lo = mid
+        else:
+            hi = mid
+    return i, lo
+
+
+@njit(cache=True, inline="always")
+def _hermite(t, f0, f1, slope0, slope1):
+    """The cubic on [0, 1] with values ``f0, f1`` and slopes ``slope0, slope1`` at ``t``."""
+    return (
+        f0 + t * t * (3.0 - 2.0 * t) * (f1 - f0) + t * (1.0 - t) * ((1.0 - t) * slope0 - t * slope1)
+    )
+
+
+@njit(cache=True, inline="always")
+def point(segments, nodes, e, i, j, s):
+    """``(x, y, psi, u)`` at arclength ``s`` in node interval ``j`` of segment ``i``: the
+    parameter ``u``, the inverse of the arclength by cubic Hermite interpolation between the
+    nodes (slopes ``du/ds = 1 / |c'|``); the position on the quintic at ``u``; the heading, cubic
+    Hermite between the nodes' headings with their curvatures as slopes (``d psi / ds =
+    kappa``)."""
+    s0 = nodes[e, i, j, ARC]
+    h = nodes[e, i, j + 1, ARC] - s0
+    t = (s - s0) / h
+    k = INTERVALS
+    u = (
+        j + _hermite(t, 0.0, 1.0, h * k / nodes[e, i, j, SPEED], h * k / nodes[e, i, j + 1, SPEED])
+    ) / k
+    psi = _hermite(
+        t, nodes[e, i, j, NODE_PSI], nodes[e, i, j + 1, NODE_PSI], h * nodes[e, i, j, NODE_KAPPA],
+        h * nodes[e, i, j + 1, NODE_KAPPA],
+    )  # fmt: skip
+    return _horner(segments, e, i, 0, u, 5), _horner(segments, e, i, 1, u, 5), psi, u
 
 
 @njit(cache=True)
-def curvature(table, out) -> None:
-    """Signed curvature (1/m) at each column of a :func:`chain_table` table into ``out``:
-    ``(x' y'' - y' x'') / |c'|^3``."""
-    for k in range(table.shape[1]):
-        dx, dy, ddx, ddy = table[2, k], table[3, k], table[4, k], table[5, k]
-        speed2 = dx * dx + dy * dy
-        out[k] = (dx * ddy - dy * ddx) / (speed2 * math.sqrt(speed2))
+def chain_point(segments, nodes, e, m, s):
+    """``(x, y, psi)`` of path ``e`` (``m`` segments) at arclength ``s`` (clipped to the chain):
+    :func:`point` in the interval :func:`locate` finds."""
+    s = clipped(nodes, e, m, s)
+    i, j = locate(nodes, e, m, s)
+    x, y, psi, _ = point(segments, nodes, e, i, j, s)
+    return x, y, psi
+
+
+@njit(cache=True, inline="always")
+def _first_sample(a, step):
+    """The first grid index ``q`` with ``q step >= a``."""
+    q = max(int(math.ceil(a / step)), 0)
+    while q > 0 and (q - 1) * step >= a:
+        q -= 1
+    while q * step < a:
+        q += 1
+    return q
 
 
 @njit(cache=True)
-def headings(dx, dy):
-    """Unwrapped headings ``atan2(dy, dx)`` (rad) of a table's tangents: each step between
-    neighbours wrapped to (-pi, pi] as ``numpy.unwrap`` does (the steps' sum from the first
-    heading), the headings as they are when no step leaves (-pi, pi)."""
-    size = dx.shape[0]
-    out = np.empty(size)
-    continuous = True
-    for k in range(size):
-        out[k] = math.atan2(dy[k], dx[k])
-        if k and not (-math.pi < out[k] - out[k - 1] < math.pi):
-            continuous = False
-    if continuous:
-        return out
-    first, total = out[0], 0.0
-    previous = first
-    for k in range(1, size):
-        step = out[k] - previous
-        previous = out[k]
-        step -= 2.0 * math.pi * np.round(step / (2.0 * math.pi))
-        total += step
-        out[k] = first + total
-    return out
+def interval_samples(segments, nodes, e, m, i, j, step, size, first, end, out, o) -> None:
+    """The samples ``first <= q < end`` of path ``e``'s table (``size`` samples of spacing
+    ``step``; ``m`` segments) whose abscissae lie in node interval ``j`` of segment ``i`` (the
+    chain's last interval also takes the abscissae past its end, clipped), each :func:`point`,
+    into ``out[o, q]``: ``x, y, psi``, and ``kappa`` where ``out`` has a fourth column. Every
+    sample is computed in its interval, so the env, which computes samples as the robot first
+    reads them (:func:`~vision_avoid_env.core.tracking.fill`), and a path, which computes all of
+    them at once (:func:`chain_samples`), have the same table to the last bit."""
+    k = INTERVALS
+    total = nodes[e, m - 1, k, ARC]
+    q0 = 0 if i == 0 and j == 0 else _first_sample(nodes[e, i, j, ARC], step)
+    last = i == m - 1 and j == k - 1
+    q1 = size if last else _first_sample(nodes[e, i, j + 1, ARC], step)
+    for q in range(max(q0, first), min(q1, end, size)):
+        s = min(q * step, total)
+        x, y, psi, u = point(segments, nodes, e, i, j, s)
+        out[o, q, 0], out[o, q, 1], out[o, q, 2] = x, y, psi
+        if out.shape[2] > 3:
+            dx, dy = _horner(segments, e, i, 2, u, 4), _horner(segments, e, i, 3, u, 4)
+            out[o, q, 3] = _curvature(segments, e, i, u, dx, dy)
+
+
+@njit(cache=True)
+def chain_samples(segments, nodes, step, size):
+    """The table (4, size) of a chain (``segments`` and ``nodes`` of one path, leading axis
+    one): rows ``x, y, psi, kappa`` at ``s_k = k step`` (:func:`interval_samples` of every
+    interval; the curvature that of the quintic at ``u(s_k)``)."""
+    out = np.empty((1, size, 4))
+    m = nodes.shape[1]
+    for i in range(m):
+        for j in range(INTERVALS):
+            interval_samples(segments, nodes, 0, m, i, j, step, size, 0, size, out, 0)
+    return out[0].T.copy()
+
+
+@njit(cache=True)
+def curviest(nodes, length):
+    """The largest ``|kappa|`` (1/m) at the nodes within the chain's first ``length`` metres
+    (NaN when a curvature is)."""
+    largest = 0.0
+    for i in range(nodes.shape[0]):
+        for j in range(INTERVALS + 1):
+            if nodes[i, j, ARC] > length:
+                return largest
+            bend = abs(nodes[i, j, NODE_KAPPA])
+            if not bend <= largest:
+                largest = bend
+    return largest

@@ -7,6 +7,11 @@ moves to segment ``k + floor(t)`` (at most :data:`TRACK_JUMPS` times), then clam
 [0, 1]. The abscissa is ``(k + t) ds``, the cross-track error the signed distance to the segment's
 line (positive to the left), the heading the table's, interpolated. The projection follows the
 robot (no jump to another branch of a winding path) for a few multiplications a step.
+
+A procedural path's table is computed as the robot reads it: its samples start as NaN, a read
+that meets one returns the sample missing, and the caller computes it from the episode's quintic
+chain (:func:`fill`) and reads again (the result is the same as on a table computed whole). A
+tabulated path is written whole when it is loaded.
 """
 
 from __future__ import annotations
@@ -16,7 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import TPSI, TX, TY
+from .layout import DS, LAST, N_SEGMENTS, TPSI, TX, TY
+from .quintic import clipped, interval_samples, locate
 
 #: Corrective moves of :func:`track` after its first projection.
 TRACK_JUMPS = 2
@@ -87,10 +93,25 @@ def project_window(x, y, psi, ds, length, qx, qy, lo, hi):
     return best_s, -sn * dx + c * dy, heading
 
 
+#: Samples :func:`fill` computes at most, from the one missing.
+FILL_RUN = 8
+
+
+@njit(cache=True)
+def fill(table, segments, nodes, counts, pose, i, k) -> None:
+    """Compute samples ``k`` to ``k + FILL_RUN - 1`` of episode ``i``'s table that lie in the
+    node interval of its chain holding sample ``k``
+    (:func:`~vision_avoid_env.core.quintic.interval_samples`)."""
+    m, ds = counts[i, N_SEGMENTS], pose[i, DS]
+    a, b = locate(nodes, i, m, clipped(nodes, i, m, k * ds))
+    size = counts[i, LAST] + 2
+    interval_samples(segments, nodes, i, m, a, b, ds, size, k, k + FILL_RUN, table, i)
+
+
 @njit(cache=True, inline="always")
 def segment(table, i: int, k: int):
     """Segment ``k``'s vector ``e_k = q_{k+1} - q_k`` of episode ``i``'s table, and
-    ``1 / |e_k|^2``."""
+    ``1 / |e_k|^2``: NaN when a sample is not computed yet."""
     ex = table[i, k + 1, TX] - table[i, k, TX]
     ey = table[i, k + 1, TY] - table[i, k, TY]
     return ex, ey, 1.0 / (ex * ex + ey * ey)
@@ -98,16 +119,17 @@ def segment(table, i: int, k: int):
 
 @njit(cache=True, inline="always")
 def track(table, i: int, last: int, ds: float, x: float, y: float, s: float):
-    """``(s, cross_track, heading)`` of the projection of ``(x, y)`` tracked from abscissa ``s``.
-
-    ``table[i]`` episode ``i``'s path rows (see :func:`path_table`; ``table`` (N, width, 3)),
-    ``last`` its last segment index (size - 2).
-    """
+    """``(s, cross_track, heading, missing)`` of the projection of ``(x, y)`` tracked from
+    abscissa ``s`` on episode ``i``'s table (``last`` its last segment index, size - 2);
+    ``missing`` is -1, or the first sample it read that is not computed yet (the rest is then
+    undefined: :func:`fill` it and track again)."""
     k = min(int(s / ds), last)
     t = dx = dy = ex = ey = inv = 0.0
     for jump in range(TRACK_JUMPS + 1):
-        dx, dy = x - table[i, k, TX], y - table[i, k, TY]
         ex, ey, inv = segment(table, i, k)
+        if math.isnan(ex):
+            return 0.0, 0.0, 0.0, k if math.isnan(table[i, k, TX]) else k + 1
+        dx, dy = x - table[i, k, TX], y - table[i, k, TY]
         t = (dx * ex + dy * ey) * inv
         if (0.0 <= t and t < 1.0) or jump == TRACK_JUMPS:
             break
@@ -118,14 +140,15 @@ def track(table, i: int, last: int, ds: float, x: float, y: float, s: float):
         t = 1.0
     cross = (dy * ex - dx * ey) * math.sqrt(inv)
     heading = table[i, k, TPSI] + t * (table[i, k + 1, TPSI] - table[i, k, TPSI])
-    return (k + t) * ds, cross, heading
+    return (k + t) * ds, cross, heading, -1
 
 
 @njit(cache=True, inline="always")
-def preview(table, i, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out, at):
+def preview(table, i, last, ds, length, x, y, cos_psi, sin_psi, s, distances, out, at) -> int:
     """Path points of episode ``i``'s table at ``s + distances`` (clipped to the end) in the robot
     frame, written into ``out[i, at:]`` as ``[x_1, y_1, x_2, y_2, ...]`` (the robot at ``(x, y)``
-    heading ``psi``)."""
+    heading ``psi``). Returns -1, or the first sample it read that is not computed yet (as
+    :func:`track`)."""
     for j in range(distances.shape[0]):
         u = s + distances[j]
         if u > length:
@@ -136,7 +159,10 @@ def preview(table, i, last, ds, length, x, y, cos_psi, sin_psi, s, distances, ou
             k = last
         w = u - k
         ex, ey, _ = segment(table, i, k)
+        if math.isnan(ex):
+            return k if math.isnan(table[i, k, TX]) else k + 1
         px = table[i, k, TX] + w * ex - x
         py = table[i, k, TY] + w * ey - y
         out[i, at + 2 * j] = cos_psi * px + sin_psi * py
         out[i, at + 2 * j + 1] = cos_psi * py - sin_psi * px
+    return -1

@@ -159,7 +159,7 @@ def load_learned_agent(
 
     from .wrappers import make_transforms
 
-    if run.get("env_id") not in vision_avoid_env.ENV_IDS:
+    if vision_avoid_env.current_env_id(run.get("env_id")) not in vision_avoid_env.ENV_IDS:
         raise FileError(
             f"model '{model_file}' was trained on '{run.get('env_id')}', not a VisionAvoid env"
         )
