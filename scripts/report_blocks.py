@@ -385,6 +385,45 @@ def learned_seeds_block(figure: str) -> str:
     return f"{LEARNED_BEGIN}\n{todo}\n{LEARNED_END}"
 
 
+#: The training page, which holds the shipped models' block.
+TRAINING_PAGE = ROOT / "docs" / "training.md"
+
+
+def shipped_models_block() -> str:
+    """The shipped models of the standard suite (their ``card.json``: training, and the card's
+    evaluation), and the reference agent on the same episodes (:data:`LEARNED_SEEDS`)."""
+    from baselines.agents.learned.loading import MODELS_DIR, SHIPPED_MODELS
+
+    def steps(n: int) -> str:
+        return f"{n / 1e6:.1f} M" if n >= 1e6 else f"{n / 1e3:.0f} k"
+
+    rows = []
+    for name, model in SHIPPED_MODELS.items():
+        if model.suite != "standard":
+            continue
+        card = load(MODELS_DIR / name / "card.json")
+        ev, kept = card["evaluation"], card["selected_model"]["timesteps"]
+        low, high = ev["success_ci95"]
+        rows.append(
+            f"| `{name}` | {steps(card['timesteps'])} ({steps(kept)}) | "
+            f"{card['wall_time_s'] / 60:.0f} min | {ev['success_rate']:.2f} [{low:.2f}, {high:.2f}] "
+            f"| {ev['collision_rate']:.2f} | {ev['timeout_rate']:.2f} |"
+        )
+    reference = load(LEARNED_SEEDS)["suites"]["standard"]["beside"]["reference"]
+    success = reference["success"]
+    low, high = success["mean_ci"]
+    return block(
+        "shipped models",
+        "From each model's `card.json` (its evaluation: `vision-avoid evaluate --policy <name> "
+        "--suite standard`, 100 episodes, seed 0):\n\n"
+        "| model | timesteps (kept) | training time | success | collision | timeout |\n"
+        "|---|---|---|---|---|---|\n"
+        + "\n".join(rows)
+        + f"\n\nThe reference agent on the same {reference['episodes']} episodes: success "
+        f"{success['mean']:.2f} [{low:.2f}, {high:.2f}] (`docs/results/learned_seeds.json`).",
+    )
+
+
 def act_time_block(paired: dict, identity: dict) -> str:
     """The reference agent's CPU time of ``act`` per frame against an earlier commit, and whether
     an earlier change kept its actions, from :data:`ACT_TIME_RESULT` and
@@ -462,6 +501,7 @@ BLOCKS = (
         LEARNED_END,
         lambda path: learned_seeds_block(LEARNED_SEEDS_FIGURE.relative_to(path.parent).as_posix()),
     ),
+    ((TRAINING_PAGE,), *markers("shipped models"), lambda path: shipped_models_block()),
     (
         (SPEED_PAGE,),
         *markers("compute per frame"),

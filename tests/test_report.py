@@ -155,8 +155,10 @@ def test_the_compute_per_frame_block_renders_ratios_and_the_action_difference(re
 
 def test_the_speed_table_shows_ppo_collection_and_bound_where_measured(report):
     bench = json.loads(report.BENCH_RESULT.read_text())
-    assert "collection alone" not in report.speed_table(bench)  # (measured before the phases)
     ppo = bench["ppo"]
+    for key in ("seconds_per_run", "batched_collect_speedup_64", "batched_speedup_bound_64"):
+        ppo.pop(key, None)  # (as a bench of before the phase split wrote it)
+    assert "collection alone" not in report.speed_table(bench)
     ppo["seconds_per_run"] = {
         "VisionAvoid-v1_batched_64": {"collect_rollouts": 0.1},
         "VisionAvoid-v1_dummy_64": {"collect_rollouts": 0.4},
