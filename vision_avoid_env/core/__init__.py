@@ -11,6 +11,8 @@ One rule, one function, each written for one episode inside the loop over episod
      - :func:`~vision_avoid_env.core.unicycle.arc_step`
    * - path projection and tracking
      - :mod:`vision_avoid_env.core.tracking`
+   * - the path's table, sample by sample as the robot first reads it
+     - :func:`~vision_avoid_env.core.tracking.fill`
    * - camera frame: Eq. (14), range, field of view, occlusion, measurement
      - :mod:`vision_avoid_env.core.camera`
    * - the camera's random numbers and the noise model (Cephes ``ndtri``)
@@ -27,7 +29,7 @@ One rule, one function, each written for one episode inside the loop over episod
      - :func:`~vision_avoid_env.core.episode.step_episodes`
    * - procedural scenarios: obstacle draws, random-walk path, layout checks
      - :mod:`vision_avoid_env.core.procedural`
-   * - the quintic path table (coefficients, arclength, samples)
+   * - the quintic path (coefficients, arclength nodes, samples)
      - :mod:`vision_avoid_env.core.quintic`
    * - NumPy's PCG64 draws inside kernels, and the jump ahead
      - :mod:`vision_avoid_env.core.pcg64`
@@ -56,7 +58,8 @@ single env's ``np_random``, seeded by ``reset(seed=s)``; the vector env's sub-en
 (``streams``, :mod:`~vision_avoid_env.core.layout`), so kernels draw without a round trip through
 a ``numpy.random.Generator``; the front ends hand a generator's state in at a seeded reset and
 read it back out when ``np_random`` is asked for. At reset the episode draws, in this order, its
-procedural scenario (when the config generates one), the drop-out model's initial state
+procedural scenario (when the config generates one: its draws only, the path's table is
+computed later from the scenario's chain), the drop-out model's initial state
 (periodic phases: ``n`` integers; Markov states: ``n`` uniforms) and then reserves a block of
 camera numbers: :data:`~vision_avoid_env.core.layout.FRAMES_PER_DRAW` frames of ``3 n``
 uniforms (the two noise factors of each obstacle and its drop-out uniform,
