@@ -8,10 +8,10 @@ then per episode gets ``reset(observation, info)`` (``info["path"]`` is the pres
 after it. ``diagnostics()`` returns what the agent believes (estimates, planned path, events) for plots
 and metrics.
 
-Ground truth. ``info["privileged"]`` reaches only an agent whose registry entry says
-``privileged=True`` (:mod:`baselines.agents.registry`); the harness hands every other agent a copy of
-``info`` without that key, at reset and at every step, so an agent that reads it without declaring
-it fails (``KeyError``) instead of quietly cheating.
+Ground truth. The info's ground-truth entry (key ``privileged``) reaches only an agent whose
+registry entry says ``privileged=True`` (:mod:`baselines.agents.registry`); the harness hands every
+other agent a copy of ``info`` without that key, at reset and at every step, so an agent that reads
+it without declaring it fails (``KeyError``) instead of quietly cheating.
 """
 
 from __future__ import annotations

@@ -4,8 +4,8 @@ An entry names its factory (``"module:attribute"``, imported on first use, so th
 imports no agent), the keyword arguments that make it a variant (the danger-radius variants of the
 reference agent are entries with ``danger_radius=...``, not names parsed apart), its family
 (``planner``, ``learned``, ``trivial``) and whether it is ``privileged``: only a privileged agent is
-handed ``info["privileged"]`` (ground truth) by the harness, and plots and tables mark privileged
-agents from this flag, never from a name. A factory is called as ``factory(settings, seed=seed,
+handed the info's ground-truth entry (key ``privileged``) by the harness, and plots and tables mark
+privileged agents from this flag, never from a name. A factory is called as ``factory(settings, seed=seed,
 **kwargs)`` with :class:`~baselines.agents.settings.AgentSettings`.
 
 Worker processes know the entries of this table; :func:`register_agent` adds one at run time (tests,
@@ -41,7 +41,7 @@ class AgentEntry:
         built-in entries), or the callable itself (an entry a test or script registers).
     description : one line for ``--help`` and tables.
     family : one of :data:`FAMILIES`.
-    privileged : True for an agent that reads ``info["privileged"]`` (ground truth).
+    privileged : True for an agent that reads the info's ground-truth entry (key ``privileged``).
     kwargs : keyword arguments that make this entry a variant of its factory.
     """
 

@@ -183,8 +183,10 @@ def table_rows(evaluations) -> list[dict]:
     rows = []
     for e in evaluations:
         s = e.summary()
-        row = {"suite": s["suite"], "policy": s["policy"], "episodes": s["episodes"]}
-        row["privileged"] = is_privileged(e.agent)
+        row = {
+            "suite": s["suite"], "policy": s["policy"], "privileged": is_privileged(e.agent),
+            "episodes": s["episodes"],
+        }  # fmt: skip
         for key, _ in _METRICS:
             row[key] = s[key]
             if key in s["ci"]:

@@ -212,11 +212,17 @@ class EpisodeBatch:
         )  # fmt: skip
         scenarios = scenarios_of(drawn, cfg.scenario, cfg.task)
         if not started:  # (a path, chain or obstacle count larger than the arrays hold)
-            segment_at, obstacle_at = drawn[4].tolist(), drawn[10].tolist()
-            self._table_width(int(drawn[6].max()))
-            self._chain_length(max(b - a for a, b in zip(segment_at, segment_at[1:])))
-            self._obstacle_arrays(max(b - a for a, b in zip(obstacle_at, obstacle_at[1:])))
-            start_episodes(episodes, *drawn[2:9], drawn[10], factor, speed, *self._kernel_arrays())
+            _, _, chains, nodes, segment_at, steps, sizes, centres, radii, _, obstacle_at, _, _ = (
+                drawn
+            )
+            segments, obstacles = segment_at.tolist(), obstacle_at.tolist()
+            self._table_width(int(sizes.max()))
+            self._chain_length(max(b - a for a, b in zip(segments, segments[1:])))
+            self._obstacle_arrays(max(b - a for a, b in zip(obstacles, obstacles[1:])))
+            start_episodes(
+                episodes, chains, nodes, segment_at, steps, sizes, centres, radii, obstacle_at,
+                factor, speed, *self._kernel_arrays(),
+            )  # fmt: skip
         for i, scenario in zip(episodes.tolist(), scenarios):
             self.paths[i] = scenario.path
         return scenarios

@@ -82,10 +82,8 @@ from .layout import (
     TERMINATED,
     TIME_CAP,
     TIME_LIMIT,
-    TPSI,
     TRUNCATED,
     TX,
-    TY,
     V_HALF,
     V_MID,
     VISIBLE,
@@ -105,6 +103,7 @@ from .layout import (
 from .noise import frame_uniforms
 from .pcg64 import advance
 from .procedural import SCENARIO, draw_scenarios
+from .quintic import chain_point
 from .slots import slot_times, update_slots
 from .tracking import fill, preview, project_window, track, write_table
 from .unicycle import arc_step, wrap_angle
@@ -432,20 +431,20 @@ def start_episodes(
     rows ``segment_at[k]:segment_at[k + 1]`` of ``drawn_segments`` and ``drawn_nodes``, its
     obstacles ``obstacle_at[k]:obstacle_at[k + 1]``), with the time limit ``time_factor length /
     speed``, then take their first frames (:func:`reset_frames`). The chain goes into the
-    batch and its table is computed as the robot reads it (:mod:`~vision_avoid_env.core.tracking`):
-    at the start only the first samples and the goal."""
+    batch, its table is marked not computed (NaN): the samples are computed as the robot reads
+    them (:mod:`~vision_avoid_env.core.tracking`); the start and the goal are the chain's points
+    (:func:`~vision_avoid_env.core.quintic.chain_point`, the same as those samples)."""
     for k in range(episodes.shape[0]):
         i, a, b, ds, size = episodes[k], segment_at[k], segment_at[k + 1], steps[k], sizes[k]
-        segments[i, : b - a], nodes[i, : b - a] = drawn_segments[a:b], drawn_nodes[a:b]
-        counts[i, N_SEGMENTS], counts[i, LAST] = b - a, size - 2
-        pose[i, DS] = ds
+        m = b - a
+        segments[i, :m], nodes[i, :m] = drawn_segments[a:b], drawn_nodes[a:b]
+        counts[i, N_SEGMENTS] = m
         table[i, :size, TX] = np.nan
-        fill(table, segments, nodes, counts, pose, i, 0)
-        fill(table, segments, nodes, counts, pose, i, size - 1)
+        x, y, psi = chain_point(segments, nodes, i, m, 0.0)
+        goal_x, goal_y, _ = chain_point(segments, nodes, i, m, (size - 1) * ds)
         c, d = obstacle_at[k], obstacle_at[k + 1]
         start_at(
-            i, table[i, 0, TX], table[i, 0, TY], table[i, 0, TPSI], 0.0, 0.0, table[i, 0, TPSI],
-            table[i, size - 1, TX], table[i, size - 1, TY], ds, size,
+            i, x, y, psi, 0.0, 0.0, psi, goal_x, goal_y, ds, size,
             time_factor * (size - 1) * ds / speed, centres[c:d], radii[c:d], pf, pi, pose, counts,
             obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
         )  # fmt: skip
@@ -468,8 +467,10 @@ def start_procedural(
     (for the scenarios' objects, or the refusal), ``started`` False when the arrays must grow
     first (the caller grows them and calls :func:`start_episodes`)."""
     drawn = draw_scenarios(streams, episodes, gp, max_attempts, max_points)
-    found, k, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii = drawn[:9]
-    obstacle_at = drawn[10]
+    (
+        found, k, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii, _,
+        obstacle_at, _, _,
+    ) = drawn  # fmt: skip
     if found != SCENARIO:
         return drawn, False
     for e in range(k):
