@@ -230,7 +230,7 @@ def _reasons(centres, radii, fov=2 * np.pi, sensor_range=5.0, occlusion=True, ps
     one, counts, pose = np.zeros(1, dtype=np.int64), np.array([n]), np.zeros((1, N_POSE))
     obstacles, truth = obstacles[None], np.zeros((1, 4, n))  # (one episode, at the origin)
     pose[0, PSI] = psi
-    true_frames(one, pose, counts, obstacles, 0, truth)
+    true_frames(one, pose, counts, obstacles, 0, sensor_range, truth)
     half = 0.5 * fov if fov < 2 * np.pi else np.inf
     visibilities(one, pose, counts, obstacles, sensor_range, half, occlusion, truth)
     return truth[0, REASON].astype(np.int8)

@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import vision_avoid_env
-from vision_avoid_env.camera import FRAMES_PER_DRAW
+from vision_avoid_env.camera import FRAMES_PER_DRAW, true_angles
 from vision_avoid_env.config import ConfigError
 from vision_avoid_env.paths import Path
 
@@ -47,6 +47,31 @@ def test_reset_gives_path_and_observation_hides_range():
     assert "range" not in json.dumps(list(obs))
     assert info["oversize"] == (1,)
     assert set(info["privileged"]) >= {"centres", "radii", "range", "alpha", "beta"}
+
+
+def test_privileged_angles_are_every_obstacles_including_those_out_of_range():
+    """The core computes Eq. (14) only within the sensor range; ``info["privileged"]`` still gives
+    every obstacle's angles at the frame's pose, and a measured slot's (noise-free camera) are
+    the same numbers."""
+    env = gym.make("VisionAvoid-v1", camera={"sensor_range": 3.0, "noise": {"model": "none"}})
+    obs, info = env.reset(seed=4)
+    far = measured = 0
+    for _ in range(300):
+        priv = info["privileged"]
+        alpha, beta, z = true_angles(*priv["pose"], priv["centres"], priv["radii"])
+        np.testing.assert_array_equal(priv["alpha"], alpha)
+        np.testing.assert_array_equal(priv["beta"], beta)
+        np.testing.assert_array_equal(priv["range"], z)
+        far += int(np.count_nonzero(z > 3.0))
+        rows = obs["camera"].reshape(-1, 5)
+        for slot, j in enumerate(priv["slot_obstacle"]):
+            if rows[slot, 0] == 1.0:
+                assert rows[slot, 1:3].tolist() == np.float32([alpha[j], beta[j]]).tolist()
+                measured += 1
+        obs, _, terminated, truncated, info = env.step(np.array([0.3, 0.0], dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert far and measured
 
 
 def test_privileged_truth_is_read_only_and_copies_for_free():

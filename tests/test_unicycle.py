@@ -5,6 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from numba import njit
+
+from vision_avoid_env.core.unicycle import TWO_PI, mod_two_pi
 from vision_avoid_env.unicycle import arc_step, wrap_angle
 
 
@@ -64,3 +67,15 @@ def test_scalar_and_array_wrap_agree_bit_for_bit():
     rng = np.random.default_rng(1)
     a = np.concatenate([rng.uniform(-30, 30, 2000), [math.pi, -math.pi, 0.0, 3 * math.pi]])
     np.testing.assert_array_equal([wrap_angle(float(v)) for v in a], wrap_angle(a))
+
+
+def test_compiled_float_mod_is_numpys_bit_for_bit():
+    """The kernels' float ``mod_two_pi`` (no ``fmod`` call below 4 pi) equals ``np.mod`` to the
+    last bit, signed zeros and the interval ends included."""
+    edges = [0.0, -0.0, TWO_PI, -TWO_PI, 2 * TWO_PI, -2 * TWO_PI, math.pi, -math.pi, 1e-300]
+    edges += [np.nextafter(e, d) for e in edges for d in (-math.inf, math.inf)]
+    rng = np.random.default_rng(2)
+    x = np.concatenate([edges, rng.uniform(-5 * TWO_PI, 5 * TWO_PI, 20_000)])
+    compiled = njit(lambda v: mod_two_pi(v))
+    got = np.array([compiled(float(v)) for v in x])
+    np.testing.assert_array_equal(got.view(np.int64), np.mod(x, TWO_PI).view(np.int64))

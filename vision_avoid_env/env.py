@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .camera import CAMERA_COLUMNS
+from .camera import CAMERA_COLUMNS, true_angles
 from .config import EnvConfig, make_config
 from .core import layout as L
 from .core.batch import EpisodeBatch, observation_bounds
@@ -278,7 +278,8 @@ class VisionAvoidEnv(gym.Env):
         """The info of the state whose ``pose``, ``outcome`` and ``flags`` rows (lists) are given."""
         sim = self._sim
         truth = sim.truth[0, :, : self._n_obstacles].copy()
-        frame = (truth, sim.slot_obstacle[0].copy(), (pose[L.X], pose[L.Y], pose[L.PSI]))
+        xy_psi = (pose[L.X], pose[L.Y], pose[L.PSI])
+        frame = (truth, sim.slot_obstacle[0].copy(), xy_psi, self.config.camera.geometry)
         return StepInfo(
             {
                 "is_success": flags[L.SUCCESS],
@@ -430,16 +431,24 @@ class PrivilegedInfo(Mapping):
     """
 
     __slots__ = ("_values", "_frame")
-    #: Keys read from the frame, and the row of the frame's truth for each.
-    FRAME_KEYS = {"alpha": L.ALPHA, "beta": L.BETA, "range": L.Z, "reason": L.REASON}
+    #: Keys read from the frame's truth, and its row for each.
+    TRUTH_ROWS = {"range": L.Z, "reason": L.REASON}
+    #: Keys of the frame: the angles, Eq. (14) of every obstacle at the frame's pose computed
+    #: when read (the core computes them only within the sensor range), and the truth's.
+    FRAME_KEYS = ("alpha", "beta", *TRUTH_ROWS)
 
     def __init__(self, values: dict, frame=None):
-        self._values, self._frame = values, frame  # frame: (truth (4, n), slot_obstacle, pose)
+        # frame: (truth (4, n), slot_obstacle, pose, the camera's geometry)
+        self._values, self._frame = values, frame
 
     def __getitem__(self, key):
         frame = self._frame
-        if frame is not None and key in self.FRAME_KEYS:
-            value = frame[0][self.FRAME_KEYS[key]]
+        if frame is not None and key in ("alpha", "beta"):
+            values = self._values
+            angles = true_angles(*frame[2], values["centres"], values["radii"], frame[3])
+            value = angles[key == "beta"]
+        elif frame is not None and key in self.TRUTH_ROWS:
+            value = frame[0][self.TRUTH_ROWS[key]]
             if key == "reason":
                 value = value.astype(np.int8)
         elif frame is not None and key == "slot_obstacle":

@@ -61,16 +61,18 @@ def eq14(zx: float, zy: float, psi: float, radius: float, z: float, geometry: in
 
 
 @njit(cache=True, inline="always")
-def true_frames(episodes, pose, n, obstacles, geometry, truth):
-    """Range and noise-free Eq. (14) angles of the first ``n[i]`` obstacles of each episode ``i``
-    of ``episodes`` into ``truth[i]``."""
+def true_frames(episodes, pose, n, obstacles, geometry, sensor_range, truth):
+    """Range of the first ``n[i]`` obstacles of each episode ``i`` of ``episodes`` into
+    ``truth[i]``, and the noise-free Eq. (14) angles of those within ``sensor_range`` (the camera
+    sees no other; :func:`angles_of` gives every obstacle's)."""
     for i in episodes:
         x, y, psi = pose[i, X], pose[i, Y], pose[i, PSI]
         for j in range(n[i]):
             zx, zy = obstacles[i, j, CX] - x, obstacles[i, j, CY] - y
-            z = math.sqrt(zx * zx + zy * zy)
-            alpha, beta = eq14(zx, zy, psi, obstacles[i, j, RADIUS], z, geometry)
-            truth[i, Z, j], truth[i, ALPHA, j], truth[i, BETA, j] = z, alpha, beta
+            truth[i, Z, j] = z = math.sqrt(zx * zx + zy * zy)
+            if z <= sensor_range:
+                alpha, beta = eq14(zx, zy, psi, obstacles[i, j, RADIUS], z, geometry)
+                truth[i, ALPHA, j], truth[i, BETA, j] = alpha, beta
 
 
 @njit(cache=True, inline="always")

@@ -190,7 +190,7 @@ def camera_frames(
     obstacle surface, m, inf without any)."""
     n, now = counts[:, N_OBSTACLES], pose[:, NOW]
     frame_numbers(episodes, n, counts, streams, cam, u, pf, pi)
-    true_frames(episodes, pose, n, obstacles, pi[GEOMETRY], truth)
+    true_frames(episodes, pose, n, obstacles, pi[GEOMETRY], pf[SENSOR_RANGE], truth)
     visibilities(episodes, pose, n, obstacles, pf[SENSOR_RANGE], pf[HALF_FOV], pi[OCCLUSION], truth)
     advance_dropouts(
         episodes, pi[DROPOUT_KIND], n, dropout, u, 2, pi[FRAMES_PER_PERIOD], pi[LOST_FRAMES],

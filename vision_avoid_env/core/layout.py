@@ -20,7 +20,8 @@ indices (module-level integers, which numba compiles as constants).
      - ``CX``, ``CY`` (m), ``RADIUS`` (m); padded rows unused
    * - ``truth``
      - float64 (N, 4, n_max)
-     - per frame: ``Z`` (m), ``ALPHA``, ``BETA`` (rad, true), ``REASON``
+     - per frame: ``Z`` (m), ``ALPHA``, ``BETA`` (rad, true; within the sensor range only),
+       ``REASON``
    * - ``u``
      - float64 (N, 3, n_max)
      - per frame: the camera's numbers (:mod:`~vision_avoid_env.core.noise`)

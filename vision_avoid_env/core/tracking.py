@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from .layout import DS, LAST, N_SEGMENTS, TPSI, TX, TY
-from .quintic import clipped, interval_samples, locate
+from .quintic import ARC, INTERVALS, clipped, interval_samples, locate
 
 #: Corrective moves of :func:`track` after its first projection.
 TRACK_JUMPS = 2
@@ -93,19 +93,25 @@ def project_window(x, y, psi, ds, length, qx, qy, lo, hi):
     return best_s, -sn * dx + c * dy, heading
 
 
-#: Samples :func:`fill` computes at most, from the one missing.
-FILL_RUN = 8
+#: Samples :func:`fill` computes at most, from the one missing (across node intervals: a read
+#: that meets a missing sample is retried, so a run ahead of the robot saves retries).
+FILL_RUN = 32
 
 
 @njit(cache=True)
 def fill(table, segments, nodes, counts, pose, i, k) -> None:
-    """Compute samples ``k`` to ``k + FILL_RUN - 1`` of episode ``i``'s table that lie in the
-    node interval of its chain holding sample ``k``
+    """Compute samples ``k`` to ``k + FILL_RUN - 1`` of episode ``i``'s table, node interval by
+    node interval of its chain from the one holding sample ``k``
     (:func:`~vision_avoid_env.core.quintic.interval_samples`)."""
     m, ds = counts[i, N_SEGMENTS], pose[i, DS]
-    a, b = locate(nodes, i, m, clipped(nodes, i, m, k * ds))
     size = counts[i, LAST] + 2
-    interval_samples(segments, nodes, i, m, a, b, ds, size, k, k + FILL_RUN, table, i)
+    end = min(k + FILL_RUN, size)
+    a, b = locate(nodes, i, m, clipped(nodes, i, m, k * ds))
+    while a < m and nodes[i, a, b, ARC] < end * ds:
+        interval_samples(segments, nodes, i, m, a, b, ds, size, k, end, table, i)
+        b += 1
+        if b == INTERVALS:
+            a, b = a + 1, 0
 
 
 @njit(cache=True, inline="always")

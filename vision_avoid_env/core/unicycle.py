@@ -9,17 +9,44 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 #: Below this ``|r dt|`` (rad) the arc formulas switch to their series expansion (no 0/0).
 SMALL_TURN = 1e-6
 TWO_PI = 2.0 * math.pi
 
 
+def mod_two_pi(x):
+    """``x mod 2 pi`` in ``[0, 2 pi)``, NumPy's ``np.mod`` (a float or an array)."""
+    return np.mod(x, TWO_PI)
+
+
+@overload(mod_two_pi, jit_options={"cache": True})
+def _compiled_mod_two_pi(x):
+    """Inside kernels, a float's :func:`mod_two_pi` skips the ``fmod`` call where ``|x| < 4 pi``
+    (angles near the wrap; a tenth of a step's time went into that call): there ``fmod`` is ``x``
+    or ``x - 2 pi``, exactly (Sterbenz), and NumPy adds ``2 pi`` to a negative remainder, so the
+    result is ``np.mod``'s to the last bit (``tests/test_unicycle.py``)."""
+    if isinstance(x, types.Float):
+
+        def float_mod(x):
+            if 0.0 < x < TWO_PI:
+                return x
+            if TWO_PI <= x < 2.0 * TWO_PI:
+                return x - TWO_PI
+            if -TWO_PI < x < 0.0:
+                return x + TWO_PI
+            return np.mod(x, TWO_PI)
+
+        return float_mod
+    return lambda x: np.mod(x, TWO_PI)
+
+
 @njit(cache=True)
 def wrap_angle(angle):
     """Wrap an angle (a float or an array, rad) to (-pi, pi]: ``pi - ((pi - a) mod 2 pi)``."""
-    return np.pi - np.mod(np.pi - angle, TWO_PI)
+    return np.pi - mod_two_pi(np.pi - angle)
 
 
 def wrap_angle_in_place(a: np.ndarray) -> np.ndarray:
