@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from numba import njit
 
 from vision_avoid_env.core.unicycle import TWO_PI, mod_two_pi
