@@ -157,14 +157,21 @@ def test_table_points_lie_on_the_quintics_at_uniform_arclength():
 def test_a_table_computed_as_the_robot_reads_it_equals_the_path_loaded_whole():
     """A procedural episode's table is computed sample by sample as the robot reads it; an
     episode on the same scenario passed whole (its path's samples) moves, tracks, previews and
-    scores the same, bit for bit (the camera's numbers differ: no procedural draw precedes them)."""
+    scores the same, bit for bit (the camera's numbers differ: no procedural draw precedes them).
+    The lazy env's table is reused: each episode follows others, procedural and tabulated (the
+    paper's path, written whole), whose samples a load must mark as not computed."""
     import gymnasium as gym
 
-    from vision_avoid_env.scenarios import Scenario
+    from vision_avoid_env.scenarios import Scenario, paper_scenario
 
     lazy, whole = (gym.make("VisionAvoid-v1").unwrapped for _ in range(2))
     rng = np.random.default_rng(0)
-    for seed in range(3):
+    for seed in range(5):
+        if seed == 2:  # a tabulated path in the lazy env's table, driven along a while
+            lazy.reset(options={"scenario": paper_scenario()})
+            ended = False
+            while not ended:
+                ended = any(lazy.step(np.array([1.0, 0.0]))[2:4])
         _, info = lazy.reset(seed=seed)
         path = info["path"]  # (its samples computed now, as an agent reading them)
         whole_path = Path(path.x, path.y, path.psi, path.kappa, path.ds)

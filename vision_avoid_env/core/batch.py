@@ -130,7 +130,7 @@ class EpisodeBatch:
         self.obs = np.zeros((n, self.low.size), dtype=np.float32)
         self.outcome = np.zeros((n, L.N_OUTCOME))
         self.flags = np.zeros((n, 4), dtype=bool)
-        self.table = np.zeros((n, 2, 3))
+        self.table = np.full((n, 2, 3), np.nan)  # (not computed: see the layout's FILLED)
         self.segments = np.zeros((n, 0, 6, 6))
         self.nodes = np.zeros((n, 0, INTERVALS + 1, N_NODE))
         self.streams = np.zeros((n, 2, N_STREAM), dtype=np.uint64)
@@ -159,9 +159,12 @@ class EpisodeBatch:
         self._arrays = None
 
     def _table_width(self, width: int) -> None:
-        """Grow the path tables to ``width`` samples."""
+        """Grow the path tables to hold ``width`` samples, with a quarter more: a batch's first
+        reset sizes them by its longest path, which a later one exceeds once in about N draws,
+        and a grown table is a copy of every episode's (75 MB at N = 1024)."""
         if width > self.table.shape[1]:
-            self.table = _grown(self.table, 1, max(width, int(1.25 * self.table.shape[1])))
+            wider = int(1.25 * max(width, self.table.shape[1]))
+            self.table = _grown(self.table, 1, wider, fill=np.nan)
             self._arrays = None
 
     def _chain_length(self, m: int) -> None:

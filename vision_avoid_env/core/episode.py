@@ -34,6 +34,7 @@ from .layout import (
     DROPPED,
     DS,
     DT,
+    FILLED,
     FRAMES_PER_DRAW,
     FRAMES_PER_PERIOD,
     GEN,
@@ -376,6 +377,7 @@ def start_episode(
         return False
     size = x.shape[0]
     counts[i, N_SEGMENTS] = 0
+    counts[i, FILLED] = max(counts[i, FILLED], size)
     s, cross, heading = project_window(x, y, psi, ds, length, start[0], start[1], lo, hi)
     start_at(
         i, start[0], start[1], start[2], s, cross, heading, x[size - 1], y[size - 1], ds, size,
@@ -431,15 +433,17 @@ def start_episodes(
     rows ``segment_at[k]:segment_at[k + 1]`` of ``drawn_segments`` and ``drawn_nodes``, its
     obstacles ``obstacle_at[k]:obstacle_at[k + 1]``), with the time limit ``time_factor length /
     speed``, then take their first frames (:func:`reset_frames`). The chain goes into the
-    batch, its table is marked not computed (NaN): the samples are computed as the robot reads
-    them (:mod:`~vision_avoid_env.core.tracking`); the start and the goal are the chain's points
+    batch, its table is marked not computed (NaN: the samples the episode before wrote, those
+    before ``FILLED``): the samples are computed as the robot reads them
+    (:mod:`~vision_avoid_env.core.tracking`); the start and the goal are the chain's points
     (:func:`~vision_avoid_env.core.quintic.chain_point`, the same as those samples)."""
     for k in range(episodes.shape[0]):
         i, a, b, ds, size = episodes[k], segment_at[k], segment_at[k + 1], steps[k], sizes[k]
         m = b - a
         segments[i, :m], nodes[i, :m] = drawn_segments[a:b], drawn_nodes[a:b]
         counts[i, N_SEGMENTS] = m
-        table[i, :size, TX] = np.nan
+        table[i, : counts[i, FILLED], TX] = np.nan  # (the samples from FILLED on are NaN)
+        counts[i, FILLED] = 0
         x, y, psi = chain_point(segments, nodes, i, m, 0.0)
         goal_x, goal_y, _ = chain_point(segments, nodes, i, m, (size - 1) * ds)
         c, d = obstacle_at[k], obstacle_at[k + 1]

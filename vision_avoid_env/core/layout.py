@@ -14,7 +14,8 @@ indices (module-level integers, which numba compiles as constants).
      - robot state, path tracking, clocks (below)
    * - ``counts``
      - int64 (N, :data:`N_COUNTS`)
-     - steps, obstacles, last table segment, block row, bound slots, chain segments
+     - steps, obstacles, last table segment, block row, bound slots, chain segments, the
+       table's samples written (``FILLED``: every sample from it on is NaN)
    * - ``obstacles``
      - float64 (N, n_max, 3)
      - ``CX``, ``CY`` (m), ``RADIUS`` (m); padded rows unused
@@ -59,7 +60,8 @@ indices (module-level integers, which numba compiles as constants).
 Path tables are padded to the longest path loaded so far. A tabulated path (the paper's, a
 scenario passed to ``reset``) is written whole at load; a procedural path is loaded as its chain
 (``N_SEGMENTS`` segments) and its samples are computed as the robot first reads them
-(:mod:`~vision_avoid_env.core.tracking`). The random streams are described in
+(:mod:`~vision_avoid_env.core.tracking`). A table's samples from ``FILLED`` on are NaN, so a load
+marks as not computed only the samples the episode before it wrote. The random streams are described in
 :mod:`vision_avoid_env.core`.
 
 Parameters of the configuration travel as two small vectors, ``pf`` (float64, :data:`N_PF`) and
@@ -73,8 +75,8 @@ X, Y, PSI, V, R, T, S, CROSS, HEADING, TIME_LIMIT, GOAL_X, GOAL_Y, LENGTH, DS, N
 )
 N_POSE = 16
 # counts
-STEPS, N_OBSTACLES, LAST, ROW, N_BOUND, N_SEGMENTS = range(6)
-N_COUNTS = 6
+STEPS, N_OBSTACLES, LAST, ROW, N_BOUND, N_SEGMENTS, FILLED = range(7)
+N_COUNTS = 7
 # obstacles
 CX, CY, RADIUS = range(3)
 # truth rows

@@ -271,23 +271,32 @@ def _hermite(t, f0, f1, slope0, slope1):
 
 
 @njit(cache=True, inline="always")
-def point(segments, nodes, e, i, j, s):
-    """``(x, y, psi, u)`` at arclength ``s`` in node interval ``j`` of segment ``i``: the
-    parameter ``u``, the inverse of the arclength by cubic Hermite interpolation between the
-    nodes (slopes ``du/ds = 1 / |c'|``); the position on the quintic at ``u``; the heading, cubic
-    Hermite between the nodes' headings with their curvatures as slopes (``d psi / ds =
-    kappa``)."""
+def interval(nodes, e, i, j):
+    """What :func:`point` reads of node interval ``j`` of segment ``i`` of path ``e``: its start
+    ``s0`` and length ``h``, the slopes ``h K / |c'|`` of ``u`` and ``h kappa`` of the heading
+    at its two nodes (``K`` = :data:`INTERVALS`), and the two headings; computed once for the
+    samples of an interval."""
     s0 = nodes[e, i, j, ARC]
     h = nodes[e, i, j + 1, ARC] - s0
-    t = (s - s0) / h
     k = INTERVALS
-    u = (
-        j + _hermite(t, 0.0, 1.0, h * k / nodes[e, i, j, SPEED], h * k / nodes[e, i, j + 1, SPEED])
-    ) / k
-    psi = _hermite(
-        t, nodes[e, i, j, NODE_PSI], nodes[e, i, j + 1, NODE_PSI], h * nodes[e, i, j, NODE_KAPPA],
+    return (
+        s0, h, h * k / nodes[e, i, j, SPEED], h * k / nodes[e, i, j + 1, SPEED],
+        nodes[e, i, j, NODE_PSI], nodes[e, i, j + 1, NODE_PSI], h * nodes[e, i, j, NODE_KAPPA],
         h * nodes[e, i, j + 1, NODE_KAPPA],
     )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def point(segments, e, i, j, at, s):
+    """``(x, y, psi, u)`` at arclength ``s`` in node interval ``j`` of segment ``i`` (``at`` its
+    :func:`interval`): the parameter ``u``, the inverse of the arclength by cubic Hermite
+    interpolation between the nodes (slopes ``du/ds = 1 / |c'|``); the position on the quintic
+    at ``u``; the heading, cubic Hermite between the nodes' headings with their curvatures as
+    slopes (``d psi / ds = kappa``)."""
+    s0, h, du0, du1, psi0, psi1, dpsi0, dpsi1 = at
+    t = (s - s0) / h
+    u = (j + _hermite(t, 0.0, 1.0, du0, du1)) / INTERVALS
+    psi = _hermite(t, psi0, psi1, dpsi0, dpsi1)
     return _horner(segments, e, i, 0, u, 5), _horner(segments, e, i, 1, u, 5), psi, u
 
 
@@ -297,7 +306,7 @@ def chain_point(segments, nodes, e, m, s):
     :func:`point` in the interval :func:`locate` finds."""
     s = clipped(nodes, e, m, s)
     i, j = locate(nodes, e, m, s)
-    x, y, psi, _ = point(segments, nodes, e, i, j, s)
+    x, y, psi, _ = point(segments, e, i, j, interval(nodes, e, i, j), s)
     return x, y, psi
 
 
@@ -326,9 +335,10 @@ def interval_samples(segments, nodes, e, m, i, j, step, size, first, end, out, o
     q0 = 0 if i == 0 and j == 0 else _first_sample(nodes[e, i, j, ARC], step)
     last = i == m - 1 and j == k - 1
     q1 = size if last else _first_sample(nodes[e, i, j + 1, ARC], step)
+    at = interval(nodes, e, i, j)
     for q in range(max(q0, first), min(q1, end, size)):
         s = min(q * step, total)
-        x, y, psi, u = point(segments, nodes, e, i, j, s)
+        x, y, psi, u = point(segments, e, i, j, at, s)
         out[o, q, 0], out[o, q, 1], out[o, q, 2] = x, y, psi
         if out.shape[2] > 3:
             dx, dy = _horner(segments, e, i, 2, u, 4), _horner(segments, e, i, 3, u, 4)

@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import DS, LAST, N_SEGMENTS, TPSI, TX, TY
+from .layout import DS, FILLED, LAST, N_SEGMENTS, TPSI, TX, TY
 from .quintic import ARC, INTERVALS, clipped, interval_samples, locate
 
 #: Corrective moves of :func:`track` after its first projection.
@@ -106,6 +106,7 @@ def fill(table, segments, nodes, counts, pose, i, k) -> None:
     m, ds = counts[i, N_SEGMENTS], pose[i, DS]
     size = counts[i, LAST] + 2
     end = min(k + FILL_RUN, size)
+    counts[i, FILLED] = max(counts[i, FILLED], end)
     a, b = locate(nodes, i, m, clipped(nodes, i, m, k * ds))
     while a < m and nodes[i, a, b, ARC] < end * ds:
         interval_samples(segments, nodes, i, m, a, b, ds, size, k, end, table, i)
