@@ -100,3 +100,37 @@ def test_procedural_scenarios_of_a_seed_are_those_recorded():
         obstacles = row[5:].reshape(4, 3)[:n]
         np.testing.assert_allclose(sc.centres, obstacles[:, :2], rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(sc.radii, obstacles[:, 2], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("oversize_probability", [0.0, 0.6])
+def test_an_episodes_scenario_drawn_when_read_is_the_generators(oversize_probability):
+    """The env draws a procedural scenario into its arrays; the scenario object it reports draws
+    it again from the generator's state when first read: the same path, obstacles and oversize
+    flags as :func:`procedural_scenario` from the same seed, also through pickle and copy
+    before it was read."""
+    import copy
+    import pickle
+
+    import gymnasium as gym
+
+    overrides = {"n_obstacles_max": 6, "oversize_probability": oversize_probability}
+    env = gym.make("VisionAvoid-v1", scenario=overrides).unwrapped
+    cfg = env.config
+    flagged = 0
+    for seed in range(8):
+        _, info = env.reset(seed=seed)
+        drawn = env.scenario
+        copies = (pickle.loads(pickle.dumps(drawn)), copy.deepcopy(drawn), drawn)
+        eager = procedural_scenario(
+            np.random.default_rng(seed), cfg.scenario, cfg.task, cfg.robot.radius
+        )
+        for sc in copies:
+            assert isinstance(sc, Scenario) and sc.name == eager.name == "procedural"
+            assert sc.oversize == eager.oversize
+            np.testing.assert_array_equal(sc.centres, eager.centres)
+            np.testing.assert_array_equal(sc.radii, eager.radii)
+            assert sc.path == eager.path and sc.path.length == eager.path.length
+        np.testing.assert_array_equal(info["privileged"]["centres"], eager.centres)
+        assert info["oversize"] == eager.oversize
+        flagged += len(eager.oversize)
+    assert (flagged > 0) == (oversize_probability > 0)

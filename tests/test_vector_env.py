@@ -249,3 +249,30 @@ def test_step_infos_are_sync_vector_envs_and_fresh():
         if key.rsplit("/", 1)[-1].startswith("_"):
             np.testing.assert_array_equal(first[key], value, err_msg=key)
         assert not np.shares_memory(first[key], second[key]), key
+
+
+def test_resets_that_outgrow_the_arrays_start_every_episode_as_single_envs(monkeypatch):
+    """The reset kernel stops before a scenario the batch's arrays cannot hold (a longer chain
+    or table than any before); the arrays grow and the kernel starts the rest: every episode is
+    the single env's of its seed."""
+    import vision_avoid_env.core.batch as batch_module
+
+    firsts = []
+    kernel = batch_module.start_procedural
+
+    def counted(episodes, first, *args):
+        firsts.append(first)
+        return kernel(episodes, first, *args)
+
+    monkeypatch.setattr(batch_module, "start_procedural", counted)
+    scenario = {"n_obstacles_min": 0, "n_obstacles_max": 3}
+    env = VisionAvoidVectorEnv(6, scenario=scenario)
+    singles = [gym.make("VisionAvoid-v1", scenario=scenario) for _ in range(6)]
+    for seed in range(0, 120, 6):
+        obs, info = env.reset(seed=seed)
+        for i, single in enumerate(singles):
+            single_obs, single_info = single.reset(seed=seed + i)
+            for key, value in single_obs.items():
+                np.testing.assert_array_equal(obs[key][i], value)
+            np.testing.assert_array_equal(info["path"][i].x, single_info["path"].x)
+    assert any(first > 0 for first in firsts)  # (a kernel call started after a growth)

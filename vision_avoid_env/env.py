@@ -182,7 +182,8 @@ class VisionAvoidEnv(gym.Env):
             sim.take(0, super().np_random)
             self._lent = False
         self.scenario = sim.start(self._first, dict(options or {}))[0]
-        centres, radii = _read_only(self.scenario.centres), _read_only(self.scenario.radii)
+        centres, radii = (_read_only(a) for a in sim.obstacles_of(0))  # (a procedural
+        # scenario's objects would draw it again: the batch holds its obstacles)
         danger = _read_only(radii + self.config.task.safety_distance)
         self._obstacles = {
             "centres": centres.reshape(-1, 2),

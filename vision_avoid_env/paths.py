@@ -116,51 +116,27 @@ class Path:
         self.length = (n - 1) * self.ds
 
     @classmethod
-    def of_chains(
-        cls, segments: np.ndarray, nodes: np.ndarray, segment_at: list[int], steps: list[float],
-        sizes: list[int],
-    ) -> list[Path]:  # fmt: skip
-        """The paths of the core's concatenated chains (:mod:`~vision_avoid_env.core.quintic`):
-        path ``k`` is the chain of rows ``segment_at[k]:segment_at[k + 1]`` of ``segments`` and
-        ``nodes``, tabulated at ``sizes[k]`` samples of spacing ``steps[k]`` when its table is
-        first read (:meth:`_of_chain`)."""
-        return [
-            cls._of_chain(segments, nodes, a, b, step, size)
-            for a, b, step, size in zip(segment_at, segment_at[1:], steps, sizes)
-        ]
-
-    @classmethod
-    def _of_chain(
-        cls, segments: np.ndarray, nodes: np.ndarray, a: int, b: int, step: float, size: int
-    ) -> Path:
-        """A path of ``size`` samples of spacing ``step`` on the chain of rows ``a:b`` of
-        ``segments`` and ``nodes``: ``x``, ``y``, ``psi`` and ``kappa`` are computed when one of
-        them is first read (the vector env hands out a thousand paths that no learner reads)."""
+    def of_chain(cls, chain, step: float, size: int) -> Path:
+        """A path of ``size`` samples of spacing ``step`` on a quintic chain
+        (:mod:`~vision_avoid_env.core.quintic`): ``chain`` is its ``(segments, nodes)``, or an
+        object whose ``chain()`` gives them when first needed
+        (:class:`~vision_avoid_env.scenarios.ScenarioDraw`). ``x``, ``y``, ``psi`` and ``kappa``
+        are computed when one of them is first read (the vector env hands out a thousand paths
+        that no learner reads)."""
         path = cls.__new__(cls)
-        path._chain = (segments, nodes, a, b)
+        path._chain = chain
         path.ds = step
         path.size = size
         path.length = (size - 1) * step
         return path
 
-    def __getstate__(self) -> dict:
-        """What ``pickle`` and ``copy`` keep: a path on a chain not yet read keeps only its own
-        rows of the chain (the arrays it was built on hold the chains of every episode drawn with
-        it)."""
-        state = dict(self.__dict__)
-        chain = state.get("_chain")
-        if chain is not None and "x" not in state:
-            segments, nodes, a, b = chain
-            state["_chain"] = (segments[a:b].copy(), nodes[a:b].copy(), 0, b - a)
-        return state
-
     def __getattr__(self, name: str):
-        """The table of a path built on a chain (:meth:`_of_chain`), computed on first read."""
+        """The table of a path on a chain (:meth:`of_chain`), computed on first read."""
         chain = self.__dict__.get("_chain")
         if name not in _TABLE or chain is None:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        segments, nodes, a, b = chain
-        table = chain_samples(segments[None, a:b], nodes[None, a:b], self.ds, self.size)
+        segments, nodes = chain if isinstance(chain, tuple) else chain.chain()
+        table = chain_samples(segments[None], nodes[None], self.ds, self.size)
         table.setflags(write=False)
         self.x, self.y, self.psi, self.kappa = table
         return getattr(self, name)
@@ -213,7 +189,7 @@ class Path:
         if nodes.shape[0] == 0:
             raise ValueError(_CUSP)
         step, size = grid(nodes, ds, -1.0 if length is None else float(length))
-        path = cls._of_chain(segments, nodes, 0, len(segments), step, size)
+        path = cls.of_chain((segments, nodes), step, size)
         if not np.isfinite(path.x + path.y + path.psi + path.kappa).all():
             raise ValueError("a path table must be finite")
         return path

@@ -161,42 +161,99 @@ def draw_procedural(
 ) -> Scenario:
     """:func:`procedural_scenario` drawing from a PCG64 stream array
     (:mod:`~vision_avoid_env.core.pcg64`), which it moves on."""
-    streams = stream[None, None]  # one episode whose generator row is ``stream`` (a view)
-    gp = _parameters(cfg, task, robot_radius)
-    drawn = G.draw_scenarios(
-        streams, np.zeros(1, dtype=np.int64), gp, MAX_ATTEMPTS, MAX_TABLE_POINTS
-    )
-    return scenarios_of(drawn, cfg, task)[0]
-
-
-def scenarios_of(drawn: tuple, cfg: ScenarioConfig, task: TaskConfig) -> list[Scenario]:
-    """The scenarios of :func:`~vision_avoid_env.core.procedural.draw_scenarios`' output
-    ``drawn``, their paths sampled on first read from its concatenated chains
-    (:meth:`Path.of_chains`); the refusal of the first episode that drew none is raised
-    (:func:`procedural_scenario`)."""
-    (
-        outcome, _, segments, nodes, segment_at, steps, sizes, centres, radii, oversize,
-        obstacle_at, refused, longest,
-    ) = drawn  # fmt: skip
-    if outcome != G.SCENARIO:
-        raise _refusal(outcome, longest, refused, cfg, task)
-    obstacles = obstacle_at.tolist()
-    big = oversize.tolist()
-    paths = Path.of_chains(segments, nodes, segment_at.tolist(), steps.tolist(), sizes.tolist())
-    return [
-        Scenario(
-            path,
-            centres[a:b],
-            radii[a:b],
-            "procedural",
-            tuple(j for j in range(b - a) if big[a + j]) if any(big[a:b]) else (),
+    outcome, segments, nodes, step, size, centres, radii, oversize, refused, longest = (
+        G.draw_scenario(
+            stream, _parameters(cfg, task, robot_radius), MAX_ATTEMPTS, MAX_TABLE_POINTS
         )
-        for path, a, b in zip(paths, obstacles, obstacles[1:])
-    ]
+    )
+    if outcome != G.SCENARIO:
+        raise refusal(outcome, refused, longest, cfg, task)
+    path = Path.of_chain((segments, nodes), step, size)
+    return Scenario(path, centres, radii, "procedural", _indices(oversize))
 
 
-def _refusal(outcome: int, longest: float, refused: np.ndarray, cfg, task) -> Exception:
-    """The error of an episode whose attempts drew no scenario."""
+def _indices(flags: np.ndarray) -> tuple[int, ...]:
+    """The indices of the True entries of a bool array, as a tuple of ints."""
+    return tuple(np.flatnonzero(flags).tolist()) if flags.any() else ()
+
+
+class ScenarioDraw:
+    """A procedural scenario as the generator state it is drawn from, drawn when first read.
+
+    The env draws an episode's scenario into its arrays (:mod:`~vision_avoid_env.core.episode`);
+    the scenario's objects (:class:`DrawnScenario` and its path) hold this record of where the
+    draw started and draw it again, the same numbers, when one of them is first read: an
+    autoreset makes no copy of a scenario that nobody reads.
+    """
+
+    __slots__ = ("words", "gp", "_drawn")
+
+    def __init__(self, words: bytes, gp: np.ndarray):
+        self.words, self.gp = words, gp  # (a PCG64 stream's uint64 words; the generator's
+        self._drawn = None  # parameters)
+
+    def drawn(self) -> tuple:
+        """``(segments, nodes, centres, radii)`` of the draw (made at the first call)."""
+        if self._drawn is None:
+            stream = np.frombuffer(self.words, dtype=np.uint64).copy()
+            out = G.draw_scenario(stream, self.gp, MAX_ATTEMPTS, MAX_TABLE_POINTS)
+            self._drawn = out[1], out[2], out[5], out[6]
+        return self._drawn
+
+    def chain(self) -> tuple:
+        """The path's chain ``(segments, nodes)`` (:meth:`Path.of_chain`)."""
+        return self.drawn()[:2]
+
+    def __getstate__(self) -> tuple:
+        """What ``pickle`` and ``copy`` keep: where the draw starts (the draw is made again)."""
+        return self.words, self.gp
+
+    def __setstate__(self, state: tuple) -> None:
+        self.__init__(*state)
+
+
+class DrawnScenario(Scenario):
+    """A procedural :class:`Scenario` of a :class:`ScenarioDraw`: its path is sampled and its
+    obstacles are read from the draw when first used; ``name`` and ``oversize`` are known at
+    once (the env reports them at each reset)."""
+
+    def __init__(self, draw: ScenarioDraw, step: float, size: int, oversize: tuple[int, ...]):
+        path = Path.of_chain(draw, step, size)  # (a frozen dataclass: its fields set directly)
+        vars(self).update(_draw=draw, path=path, name="procedural", oversize=oversize)
+
+    def __getattr__(self, name: str):
+        if name not in ("centres", "radii") or "_draw" not in self.__dict__:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        _, _, centres, radii = self._draw.drawn()
+        object.__setattr__(self, "centres", centres)
+        object.__setattr__(self, "radii", radii)
+        return getattr(self, name)
+
+
+def drawn_scenarios(words: bytes, gp: np.ndarray, drawn: list) -> list:
+    """The :class:`DrawnScenario` of each episode the core drew
+    (:func:`~vision_avoid_env.core.episode.start_procedural`): ``words`` the bytes of their
+    generators' states before the draws (``N_STREAM`` uint64 words each); ``drawn`` (a row
+    each) its table's spacing and size and its obstacles' oversize flags as the bits of a
+    number."""
+    w = len(words) // max(len(drawn), 1)
+    return [
+        DrawnScenario(
+            ScenarioDraw(words[k * w : (k + 1) * w], gp), step, int(size),
+            _bits(int(bits)) if bits else (),
+        )
+        for k, (step, size, bits) in enumerate(drawn)
+    ]  # fmt: skip
+
+
+def _bits(bits: int) -> tuple[int, ...]:
+    """The indices of the set bits of ``bits``, in increasing order."""
+    return tuple(j for j in range(bits.bit_length()) if bits >> j & 1)
+
+
+def refusal(outcome: int, refused: np.ndarray, longest: float, cfg, task) -> Exception:
+    """The error of an episode whose attempts drew no scenario: ``outcome``, ``refused`` and
+    ``longest`` as :func:`~vision_avoid_env.core.procedural.draw_scenario` gives them."""
     if outcome == G.NOT_FINITE:
         return ValueError("a path table must be finite")
     if outcome == G.SCENARIO_CUSP:
@@ -233,6 +290,8 @@ _REFUSAL_HINTS = {
         "({task.goal_tolerance:g} m) or scenario.radius_max ({cfg.radius_max:g} m)"
     ),
 }
+
+
 #: The reason of each column of the kernels' refusal counts (too curved, then each layout fault
 #: of :func:`~vision_avoid_env.core.procedural.layout_fault`).
 _REFUSALS = ("curvature", "gap", "ends")

@@ -158,8 +158,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         self._parts = (np.s_[:, :a], np.s_[:, a:b], np.s_[:, b:])
         self._sim = EpisodeBatch(cfg, n, max_episode_steps)
         #: The prescribed path of each sub-env's current episode.
-        self.paths = self._sim.paths
-        self._scenarios: list = [None] * n
+        self._scenarios = self._sim.scenarios  # (each sub-env's current one; None before)
         self._autoreset = np.zeros(n, dtype=bool)
         self._actions = np.empty((n, 2))  # (each step's actions as the core reads them)
         self._everyone = np.ones(n, dtype=bool)  # (copied for each step's masks)
@@ -228,6 +227,8 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             values = values[0]
         if values not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {values!r}")
+        if values is not None and self.render_mode is None and self._has_reset:
+            self._restart_trails(np.arange(self.render_envs))  # (not kept while not rendering)
         self.render_mode = values
 
     @property
@@ -272,6 +273,11 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
             view = episode_view(self._sim, i, self.config, self._scenarios[i], self._trails[i])
             frames.append(self._renderers[i].draw(view))
         return tuple(frames)
+
+    @property
+    def paths(self) -> list:
+        """The prescribed path of each sub-env's current episode (None before its first reset)."""
+        return [None if scenario is None else scenario.path for scenario in self._scenarios]
 
     @property
     def nbytes(self) -> int:
@@ -399,18 +405,21 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
 
     # ------------------------------------------------------------------ helpers
     def _start(self, episodes: np.ndarray, options: Mapping) -> None:
-        """Load new episodes into ``episodes`` (from each one's generator) and take their first
-        frame; count them and their time (:attr:`episodes_started`, :attr:`start_seconds`)."""
+        """Load new episodes into ``episodes`` (sorted indices; from each one's generator) and
+        take their first frame; count them and their time (:attr:`episodes_started`,
+        :attr:`start_seconds`)."""
         t0 = time.perf_counter()
-        sim = self._sim
         episodes = episodes.astype(np.int64, copy=False)
-        for i, scenario in zip(episodes.tolist(), sim.start(episodes, options), strict=True):
-            self._scenarios[i] = scenario
-        if self.render_envs:
-            for i in episodes[episodes < self.render_envs]:  # their trails start again
-                self._trails[i] = [tuple(sim.pose[i, [L.X, L.Y]].tolist())]
+        self._sim.start(episodes, options)
+        if self.render_mode is not None and episodes[0] < self.render_envs:  # (sorted episodes)
+            self._restart_trails(episodes[episodes < self.render_envs])
         self.episodes_started += len(episodes)
         self.start_seconds += time.perf_counter() - t0
+
+    def _restart_trails(self, episodes: np.ndarray) -> None:
+        """The trails of the rendered sub-envs of ``episodes`` start again at their position."""
+        for i in episodes.tolist():
+            self._trails[i] = [tuple(self._sim.pose[i, [L.X, L.Y]].tolist())]
 
     def _extend_trails(self) -> None:
         """Add the current positions of the rendered sub-envs to their trails."""

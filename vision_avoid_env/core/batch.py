@@ -17,20 +17,20 @@ import numpy as np
 
 from ..config import EnvConfig
 from ..dropout import dropout_from_config
-from ..paths import Path
 from ..scenarios import (
     MAX_ATTEMPTS,
     MAX_TABLE_POINTS,
+    Scenario,
+    drawn_scenarios,
     episode_start,
     generator_parameters,
-    scenarios_of,
+    refusal,
 )
 from . import layout as L
 from .episode import (
     gather_outcomes,
     reset_frames,
     start_episode,
-    start_episodes,
     start_procedural,
     step_episodes,
 )
@@ -134,6 +134,11 @@ class EpisodeBatch:
         self.segments = np.zeros((n, 0, 6, 6))
         self.nodes = np.zeros((n, 0, INTERVALS + 1, N_NODE))
         self.streams = np.zeros((n, 2, N_STREAM), dtype=np.uint64)
+        # what start_procedural reports of each draw (generator state; spacing, size, oversize
+        # bits), of a refusal or of a scenario too large for the arrays
+        self.drawn_from = np.zeros((n, N_STREAM), dtype=np.uint64)
+        self.drawn = np.zeros((n, 3))
+        self.report = np.zeros(5)
         self.cam = np.zeros(N_STREAM, dtype=np.uint64)  # a camera stream's words (scratch)
         self._arrays = None
         self.n_max = 0
@@ -142,7 +147,7 @@ class EpisodeBatch:
         self.obstacle_slot = np.zeros((n, 0), dtype=np.int64)
         self.truth = np.zeros((n, 4, 0))
         self._obstacle_arrays(max(cfg.scenario.n_obstacles_max, 1))
-        self.paths: list[Path | None] = [None] * n
+        self.scenarios: list[Scenario | None] = [None] * n  # (each episode's)
         self.everyone = np.arange(n, dtype=np.int64)
 
     def _obstacle_arrays(self, n_max: int) -> None:
@@ -204,30 +209,29 @@ class EpisodeBatch:
 
     def _start_procedural(self, episodes: np.ndarray) -> list:
         """Draw procedural scenarios into ``episodes``, load them from their path start and take
-        their first frames, in one kernel call
-        (:func:`~vision_avoid_env.core.episode.start_procedural`; a second when an array must
-        grow for them first)."""
+        their first frames in one kernel call (:func:`~vision_avoid_env.core.episode.start_procedural`;
+        another after growing an array a scenario did not fit); their scenario objects draw them
+        again when first read (:func:`~vision_avoid_env.scenarios.drawn_scenarios`)."""
         cfg = self.config
         factor, speed = cfg.task.time_limit_factor, cfg.robot.nominal_speed
-        drawn, started = start_procedural(
-            episodes, self.gp, MAX_ATTEMPTS, MAX_TABLE_POINTS, factor, speed,
-            *self._kernel_arrays(),
-        )  # fmt: skip
-        scenarios = scenarios_of(drawn, cfg.scenario, cfg.task)
-        if not started:  # (a path, chain or obstacle count larger than the arrays hold)
-            _, _, chains, nodes, segment_at, steps, sizes, centres, radii, _, obstacle_at, _, _ = (
-                drawn
-            )
-            segments, obstacles = segment_at.tolist(), obstacle_at.tolist()
-            self._table_width(int(sizes.max()))
-            self._chain_length(max(b - a for a, b in zip(segments, segments[1:])))
-            self._obstacle_arrays(max(b - a for a, b in zip(obstacles, obstacles[1:])))
-            start_episodes(
-                episodes, chains, nodes, segment_at, steps, sizes, centres, radii, obstacle_at,
-                factor, speed, *self._kernel_arrays(),
+        k, started = episodes.shape[0], 0
+        while started < k:
+            count = start_procedural(
+                episodes, started, self.gp, MAX_ATTEMPTS, MAX_TABLE_POINTS, factor, speed,
+                self.drawn_from, self.drawn, self.report, *self._kernel_arrays(),
             )  # fmt: skip
+            if count < 0:
+                outcome, refused, longest = self.report[0], self.report[1:4], self.report[4]
+                raise refusal(int(outcome), refused.astype(int), longest, cfg.scenario, cfg.task)
+            started += count
+            if started < k:  # (a scenario larger than the arrays hold)
+                size, m, n = (int(v) for v in self.report[:3])
+                self._table_width(size)
+                self._chain_length(m)
+                self._obstacle_arrays(n)
+        scenarios = drawn_scenarios(self.drawn_from[:k].tobytes(), self.gp, self.drawn[:k].tolist())
         for i, scenario in zip(episodes.tolist(), scenarios):
-            self.paths[i] = scenario.path
+            self.scenarios[i] = scenario
         return scenarios
 
     def load(self, i: int, scenario, start_pose=None) -> None:
@@ -242,7 +246,7 @@ class EpisodeBatch:
         size = path.x.size
         self._obstacle_arrays(n)
         self._table_width(size)
-        self.paths[i] = path
+        self.scenarios[i] = scenario
         if start_pose is None:  # from the path start the closest point is s = 0: a local search
             start = (path.x.item(0), path.y.item(0), path.psi.item(0))
             lo, hi = 0, min(size, int(PROJECTION_WINDOW / path.ds) + 2)
@@ -294,6 +298,11 @@ class EpisodeBatch:
         return gather_outcomes(self.pose, self.outcome, self.flags, values, ends)
 
     # ------------------------------------------------------------------ reading
+    def obstacles_of(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Episode ``i``'s obstacle centres (n, 2) and radii (n,), m (views of its rows)."""
+        rows = self.obstacles[i, : self.counts[i, L.N_OBSTACLES]]
+        return rows[:, L.CX : L.CY + 1], rows[:, L.RADIUS]
+
     @property
     def layout(self) -> str:
         """A digest of the batch's structure: the column indices of

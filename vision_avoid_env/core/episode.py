@@ -103,7 +103,7 @@ from .layout import (
 )
 from .noise import frame_uniforms
 from .pcg64 import advance
-from .procedural import SCENARIO, draw_scenarios
+from .procedural import SCENARIO, draw_scenario
 from .quintic import chain_point
 from .slots import slot_times, update_slots
 from .tracking import fill, preview, project_window, track, write_table
@@ -422,72 +422,62 @@ def start_at(
 
 
 @njit(cache=True)
-def start_episodes(
-    episodes, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii, obstacle_at,
-    time_factor, speed, pf, pi, distances, low, high, pose, counts, obstacles, dropout,
-    obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome,
-    flags, u, cam,
-) -> None:  # fmt: skip
-    """Start each of ``episodes`` from its path's start (:func:`start_at`) on the scenarios of
-    :func:`~vision_avoid_env.core.procedural.draw_scenarios` (concatenated: episode ``k``'s chain
-    rows ``segment_at[k]:segment_at[k + 1]`` of ``drawn_segments`` and ``drawn_nodes``, its
-    obstacles ``obstacle_at[k]:obstacle_at[k + 1]``), with the time limit ``time_factor length /
-    speed``, then take their first frames (:func:`reset_frames`). The chain goes into the
-    batch, its table is marked not computed (NaN: the samples the episode before wrote, those
-    before ``FILLED``): the samples are computed as the robot reads them
+def start_procedural(
+    episodes, first, gp, max_attempts, max_points, time_factor, speed, drawn_from, drawn, report,
+    pf, pi, distances, low, high, pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle,
+    times, table, segments, nodes, streams, truth, obs, outcome, flags, u, cam,
+) -> int:  # fmt: skip
+    """Draw a procedural scenario for each of ``episodes[first:]`` in turn from its generator
+    (:func:`~vision_avoid_env.core.procedural.draw_scenario`, parameters ``gp``), load it and
+    take the first frames (:func:`reset_frames`); returns how many were started.
+
+    For the ``k``-th of ``episodes``, ``drawn_from[k]`` is its generator's state before the draw
+    (the scenario's objects draw it again from there when read:
+    :class:`~vision_avoid_env.scenarios.ScenarioDraw`) and ``drawn[k]`` its table's spacing and
+    size and its obstacles' oversize flags as the bits of a number. The chain goes into the batch, its
+    table is marked not computed (NaN: the samples the episode before wrote, those before
+    ``FILLED``): the samples are computed as the robot reads them
     (:mod:`~vision_avoid_env.core.tracking`); the start and the goal are the chain's points
-    (:func:`~vision_avoid_env.core.quintic.chain_point`, the same as those samples)."""
-    for k in range(episodes.shape[0]):
-        i, a, b, ds, size = episodes[k], segment_at[k], segment_at[k + 1], steps[k], sizes[k]
-        m = b - a
-        segments[i, :m], nodes[i, :m] = drawn_segments[a:b], drawn_nodes[a:b]
+    (:func:`~vision_avoid_env.core.quintic.chain_point`, the same as those samples); the time
+    limit is ``time_factor length / speed``. The loop stops before an episode whose scenario
+    does not fit the batch's arrays (its generator put back, ``report`` its table size, segment
+    and obstacle counts: the caller grows the arrays and starts the rest); -1 when an episode
+    drew no scenario (``report``: the outcome, the refusal counts, the longest path)."""
+    end = episodes.shape[0]
+    for k in range(first, episodes.shape[0]):
+        i = episodes[k]
+        drawn_from[k] = streams[i, GEN]
+        found, seg, nod, ds, size, centres, radii, big, refused, longest = draw_scenario(
+            streams[i, GEN], gp, max_attempts, max_points
+        )
+        if found != SCENARIO:
+            report[0], report[1:4], report[4] = found, refused, longest
+            return -1
+        m, n = seg.shape[0], radii.shape[0]
+        if size > table.shape[1] or m > segments.shape[1] or n > obstacles.shape[1]:
+            streams[i, GEN] = drawn_from[k]
+            report[0], report[1], report[2] = size, m, n
+            end = k
+            break
+        bits = 0
+        for j in range(n):
+            if big[j]:
+                bits |= 1 << j
+        drawn[k, 0], drawn[k, 1], drawn[k, 2] = ds, size, bits
+        segments[i, :m], nodes[i, :m] = seg, nod
         counts[i, N_SEGMENTS] = m
         table[i, : counts[i, FILLED], TX] = np.nan  # (the samples from FILLED on are NaN)
         counts[i, FILLED] = 0
         x, y, psi = chain_point(segments, nodes, i, m, 0.0)
         goal_x, goal_y, _ = chain_point(segments, nodes, i, m, (size - 1) * ds)
-        c, d = obstacle_at[k], obstacle_at[k + 1]
         start_at(
             i, x, y, psi, 0.0, 0.0, psi, goal_x, goal_y, ds, size,
-            time_factor * (size - 1) * ds / speed, centres[c:d], radii[c:d], pf, pi, pose, counts,
-            obstacles, dropout, obstacle_slot, slot_obstacle, times, truth, streams,
+            time_factor * (size - 1) * ds / speed, centres, radii, pf, pi, pose, counts, obstacles,
+            dropout, obstacle_slot, slot_obstacle, times, truth, streams,
         )  # fmt: skip
     reset_frames(
-        episodes, pf, pi, distances, low, high, pose, counts, obstacles, dropout, obstacle_slot,
-        slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome, flags, u, cam,
+        episodes[first:end], pf, pi, distances, low, high, pose, counts, obstacles, dropout,
+        obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs, outcome,
+        flags, u, cam,
     )  # fmt: skip
-
-
-@njit(cache=True)
-def start_procedural(
-    episodes, gp, max_attempts, max_points, time_factor, speed, pf, pi, distances, low, high,
-    pose, counts, obstacles, dropout, obstacle_slot, slot_obstacle, times, table, segments,
-    nodes, streams, truth, obs, outcome, flags, u, cam,
-):  # fmt: skip
-    """Draw the procedural scenarios of ``episodes`` from their generators
-    (:func:`~vision_avoid_env.core.procedural.draw_scenarios` with the generator's parameters
-    ``gp``) and, when every one was drawn and fits the batch's arrays, start them
-    (:func:`start_episodes`) in the same call: ``(drawn, started)``, ``drawn`` the draws' output
-    (for the scenarios' objects, or the refusal), ``started`` False when the arrays must grow
-    first (the caller grows them and calls :func:`start_episodes`)."""
-    drawn = draw_scenarios(streams, episodes, gp, max_attempts, max_points)
-    (
-        found, k, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii, _,
-        obstacle_at, _, _,
-    ) = drawn  # fmt: skip
-    if found != SCENARIO:
-        return drawn, False
-    for e in range(k):
-        if (
-            sizes[e] > table.shape[1]
-            or segment_at[e + 1] - segment_at[e] > segments.shape[1]
-            or obstacle_at[e + 1] - obstacle_at[e] > obstacles.shape[1]
-        ):
-            return drawn, False
-    start_episodes(
-        episodes, drawn_segments, drawn_nodes, segment_at, steps, sizes, centres, radii,
-        obstacle_at, time_factor, speed, pf, pi, distances, low, high, pose, counts, obstacles,
-        dropout, obstacle_slot, slot_obstacle, times, table, segments, nodes, streams, truth, obs,
-        outcome, flags, u, cam,
-    )  # fmt: skip
-    return drawn, True
+    return end - first

@@ -32,7 +32,6 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import GEN
 from .pcg64 import bounded, next_double, uniform
 from .quintic import ARC, INTERVALS, N_NODE, chain_nodes, chain_point, chain_rows, curviest, grid
 
@@ -65,8 +64,8 @@ DRAWN, CURVED, CUSP = 0, 1, 2
 #: Outcomes of :func:`layout_fault`: the layout passes, or the first rule it breaks.
 LAYOUT_OK, FAULT_GAP, FAULT_ENDS = 0, 1, 2
 #: Outcomes of :func:`draw_scenario`: a scenario, a cusp, paths too long to draw (over the
-#: table points allowed), or no valid attempt in the attempts allowed; and of
-#: :func:`draw_scenarios`, a path whose nodes are not finite.
+#: table points allowed), no valid attempt in the attempts allowed, or a path whose nodes are
+#: not finite.
 SCENARIO, SCENARIO_CUSP, TOO_LONG, NO_SCENARIO, NOT_FINITE = 0, 1, 2, 3, 4
 #: Columns of :func:`draw_scenario`'s refusal counts: too curved, then the layout faults.
 REFUSED_CURVED = 0
@@ -199,8 +198,9 @@ def draw_scenario(stream, gp, max_attempts, max_points):
     and size; ``refused`` (3,) counts the attempts refused, too curved (:data:`REFUSED_CURVED`)
     and by layout fault; ``longest`` is the last table's length (m, for ``TOO_LONG``). The
     outcome is ``SCENARIO``, ``SCENARIO_CUSP``, ``TOO_LONG`` (more than ``max_points`` table
-    points over the attempts: it binds only for kilometre-long paths) or ``NO_SCENARIO`` (after
-    ``max_attempts``); the arrays are empty unless ``SCENARIO``."""
+    points over the attempts: it binds only for kilometre-long paths), ``NO_SCENARIO`` (after
+    ``max_attempts``) or ``NOT_FINITE`` (a scenario whose path's nodes are not finite); the
+    arrays are empty unless ``SCENARIO`` or ``NOT_FINITE``."""
     refused = np.zeros(3, dtype=np.int64)
     points = 0
     none_s, none_n = np.zeros((0, 6, 6)), np.zeros((0, INTERVALS + 1, N_NODE))
@@ -216,62 +216,11 @@ def draw_scenario(stream, gp, max_attempts, max_points):
             continue
         fault, centres = place_obstacles(stream, segments, nodes, step, size, r_d, s_obs, gp)
         if fault == LAYOUT_OK:
-            return SCENARIO, segments, nodes, step, size, centres, radii, oversize, refused, 0.0
+            finite = math.isfinite(nodes[nodes.shape[0] - 1, INTERVALS, ARC])  # (any speed: sum)
+            outcome = SCENARIO if finite else NOT_FINITE
+            return outcome, segments, nodes, step, size, centres, radii, oversize, refused, 0.0
         refused[fault] += 1
     return (
         NO_SCENARIO, none_s, none_n, 0.0, 0, np.zeros((0, 2)), np.zeros(0),
         np.zeros(0, np.bool_), refused, 0.0,
-    )  # fmt: skip
-
-
-@njit(cache=True)
-def draw_scenarios(streams, episodes, gp, max_attempts, max_points):
-    """:func:`draw_scenario` for each episode of ``episodes`` in turn, from its generator
-    ``streams[i, GEN]`` (``streams`` (N, 2, N_STREAM)), until one draws none: ``(outcome, drawn,
-    segments, nodes, segment_at, steps, sizes, centres, radii, oversize, obstacle_at, refused,
-    longest)``.
-
-    The first ``drawn`` episodes' scenarios are concatenated: episode ``k``'s path chain is rows
-    ``segment_at[k]:segment_at[k + 1]`` of ``segments`` and ``nodes``, its table ``sizes[k]``
-    samples of spacing ``steps[k]``, its obstacles rows ``obstacle_at[k]:obstacle_at[k + 1]`` of
-    ``centres``, ``radii`` and ``oversize``. ``outcome`` is ``SCENARIO`` when every episode drew
-    one (with finite nodes), else that of the episode that drew none (``refused`` and
-    ``longest`` are its) or ``NOT_FINITE``."""
-    k = episodes.shape[0]
-    segment_at = np.zeros(k + 1, dtype=np.int64)
-    obstacle_at = np.zeros(k + 1, dtype=np.int64)
-    steps, sizes = np.zeros(k), np.zeros(k, dtype=np.int64)
-    segments, nodes = np.empty((8 * k, 6, 6)), np.empty((8 * k, INTERVALS + 1, N_NODE))
-    m = k * int(gp[N_MAX])
-    centres, radii, oversize = np.empty((m, 2)), np.empty(m), np.empty(m, dtype=np.bool_)
-    refused, longest = np.zeros(3, dtype=np.int64), 0.0
-    outcome = SCENARIO
-    drawn = 0
-    for e in range(k):
-        stream = streams[episodes[e], GEN]
-        outcome, seg, nod, step, size, c, r, big, refused, longest = draw_scenario(
-            stream, gp, max_attempts, max_points
-        )
-        if outcome != SCENARIO:
-            break
-        if not math.isfinite(nod[seg.shape[0] - 1, INTERVALS, ARC]):  # (any speed: their sum)
-            outcome = NOT_FINITE
-            break
-        a, count = segment_at[e], seg.shape[0]
-        if a + count > segments.shape[0]:
-            grown_s = np.empty((2 * (a + count), 6, 6))
-            grown_n = np.empty((2 * (a + count), INTERVALS + 1, N_NODE))
-            grown_s[:a], grown_n[:a] = segments[:a], nodes[:a]
-            segments, nodes = grown_s, grown_n
-        segments[a : a + count], nodes[a : a + count] = seg, nod
-        segment_at[e + 1], steps[e], sizes[e] = a + count, step, size
-        b, n = obstacle_at[e], r.shape[0]
-        for j in range(n):
-            centres[b + j, 0], centres[b + j, 1] = c[j, 0], c[j, 1]
-            radii[b + j], oversize[b + j] = r[j], big[j]
-        obstacle_at[e + 1] = b + n
-        drawn += 1
-    return (
-        outcome, drawn, segments, nodes, segment_at, steps, sizes, centres, radii, oversize,
-        obstacle_at, refused, longest,
     )  # fmt: skip
