@@ -477,7 +477,7 @@ class VisionAvoidVectorEnv(gym.vector.VectorEnv):
         n = self.num_envs
         mask = np.zeros(n, dtype=bool)
         mask[episodes] = True
-        paths, names, oversize = (np.empty(n, dtype=object) for _ in RESET_INFO_KEYS)  # (None)
+        paths, names, oversize = np.empty((len(RESET_INFO_KEYS), n), dtype=object)  # (None)
         for i in episodes.tolist():
             scenario = self._scenarios[i]
             paths[i], names[i], oversize[i] = scenario.path, scenario.name, scenario.oversize
