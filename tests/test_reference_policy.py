@@ -6,6 +6,7 @@ import pytest
 
 import vision_avoid_env  # noqa: F401
 from baselines.agents.reference.agent import FastEstimatorBeliefs, default_gains
+from baselines.agents.reference.planner import Belief
 from baselines.agents.registry import make_agent
 from vision_avoid_env.camera import true_angles
 from vision_avoid_env.config import EnvConfig
@@ -118,3 +119,32 @@ def test_belief_layer_slot_bookkeeping():
     assert set(layer.released) == {(2, 1), (2, 2)}
     ready = np.ones(n, dtype=bool)
     assert set(layer.beliefs(ready)) == {(2, 1), (2, 2)}
+
+
+def test_a_track_sees_a_remembered_obstacle_from_the_pose_it_was_measured_at():
+    """While a slot's measurement drops out its last one stands for the track; whether that
+    measurement sees a remembered obstacle again is judged from the pose it was taken at, not
+    from the robot's pose now (it has turned since)."""
+    config = EnvConfig()
+    n, dt = config.camera.n_slots, config.dt
+    layer = FastEstimatorBeliefs(
+        config, default_gains(config), "guaranteed_min", 0.2, "fused", 0.25
+    )
+    layer.reset()
+    centre, ready = np.array([[4.0, 0.5]]), np.ones(n, dtype=bool)
+
+    def frame(k, psi, measured):
+        camera = np.zeros((n, 5))
+        alpha, beta, _ = true_angles(0.0, 0.0, psi, centre, np.array([1.0]))
+        camera[0] = (1.0 if measured else 0.0), alpha[0], beta[0], 0.0, k * dt
+        layer.observe(camera, 0.0, 0.0, psi, 1.0, k * dt)
+        layer.step(camera, 1.0, 0.0)
+        return layer.beliefs(ready)
+
+    for k in range(5):
+        frame(k, 0.0, measured=True)
+    track = (0, int(layer.generation[0]))
+    assert track in frame(5, 0.0, measured=True)  # nothing remembered yet: planned on
+    layer.released["remembered"] = Belief(centre[0].copy(), 1.5, False, 0.0)
+    assert track not in frame(6, 0.0, measured=True)  # the remembered belief stands for it
+    assert track not in frame(7, 0.6, measured=False)  # dropped out, the robot turned

@@ -145,8 +145,8 @@ class FastEstimatorBeliefs:
         self._weight = [0.0] * n
         self._weighted_theta = [0.0] * n
         self.spread = [(1.0, 1.0)] * n
-        self._angles = [(0.0, 0.0)] * n  # (alpha, beta) of the slot's last measured frame
-        self._pose = (0.0, 0.0, 0.0)
+        # (x, y, psi, alpha, beta): the pose and the angles of the slot's last measured frame
+        self._measured = [(0.0, 0.0, 0.0, 0.0, 0.0)] * n
         self._recent = [deque() for _ in range(n)]  # (track age, L_hat) of the measured frames
         self._bound: list = []  # (slot, measured, alpha, beta, |f| or None) of this frame
 
@@ -168,7 +168,6 @@ class FastEstimatorBeliefs:
             elif self._was_bound[i]:
                 self._release(i, t)
         self._bound = bound
-        self._pose = (x, y, psi)
         forget_passed(self.released, x, y, psi, self.settings.camera.sensor_range)
 
     def _release(self, i: int, t: float) -> None:
@@ -201,7 +200,7 @@ class FastEstimatorBeliefs:
             self.z_hat[i] = z_hat
             self.has_estimate[i] = True
             self.spread[i] = self._spread(i, track.age, l_hat)
-            self._angles[i] = (alpha, beta)
+            self._measured[i] = (x, y, psi, alpha, beta)
         self.l_hat[i] = l_hat
 
     def _spread(self, i: int, age: float, l_hat: float) -> tuple[float, float]:
@@ -260,7 +259,7 @@ class FastEstimatorBeliefs:
         for key, belief in list(out.items()):
             if not belief.measured:
                 continue
-            if seen_again(self.released, *self._pose, *self._angles[key[0]]):
+            if seen_again(self.released, *self._measured[key[0]]):
                 del out[key]
             else:
                 belief.spread = self.spread[key[0]]
