@@ -431,7 +431,7 @@ class PrivilegedInfo(Mapping):
     element-wise); pickling stores the values.
     """
 
-    __slots__ = ("_values", "_frame")
+    __slots__ = ("_values", "_frame", "_angles")
     #: Keys read from the frame's truth, and its row for each.
     TRUTH_ROWS = {"range": L.Z, "reason": L.REASON}
     #: Keys of the frame: the angles, Eq. (14) of every obstacle at the frame's pose computed
@@ -441,13 +441,15 @@ class PrivilegedInfo(Mapping):
     def __init__(self, values: dict, frame=None):
         # frame: (truth (4, n), slot_obstacle, pose, the camera's geometry)
         self._values, self._frame = values, frame
+        self._angles = None  # (alpha, beta, z) of every obstacle, at the first read of an angle
 
     def __getitem__(self, key):
         frame = self._frame
         if frame is not None and key in ("alpha", "beta"):
-            values = self._values
-            angles = true_angles(*frame[2], values["centres"], values["radii"], frame[3])
-            value = angles[key == "beta"]
+            if self._angles is None:
+                values = self._values
+                self._angles = true_angles(*frame[2], values["centres"], values["radii"], frame[3])
+            value = self._angles[key == "beta"]
         elif frame is not None and key in self.TRUTH_ROWS:
             value = frame[0][self.TRUTH_ROWS[key]]
             if key == "reason":

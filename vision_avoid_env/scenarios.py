@@ -24,7 +24,7 @@ import numpy as np
 
 from .config import ConfigError, EnvConfig, ScenarioConfig, TaskConfig
 from .core import procedural as G
-from .core.pcg64 import restore, stream_of
+from .core.pcg64 import N_STREAM, restore, stream_of
 from .paths import _CUSP, DEFAULT_DS, Path, Waypoint
 
 #: Attempts of the procedural generator before it gives up on a configuration.
@@ -236,7 +236,7 @@ def drawn_scenarios(words: bytes, gp: np.ndarray, drawn: list) -> list:
     generators' states before the draws (``N_STREAM`` uint64 words each); ``drawn`` (a row
     each) its table's spacing and size and its obstacles' oversize flags as the bits of a
     number."""
-    w = len(words) // max(len(drawn), 1)
+    w = 8 * N_STREAM  # (bytes of a state)
     return [
         DrawnScenario(
             ScenarioDraw(words[k * w : (k + 1) * w], gp), step, int(size),
